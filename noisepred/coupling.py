@@ -84,41 +84,62 @@ def coupled_contact_forces(wheel_receptance, contact_receptance, roughness):
     return -np.linalg.solve(c, np.asarray(roughness, dtype=complex)[..., None])[..., 0]
 
 
-def windowed_energies(responses, shapes, weights, z, wheel_z, margin: float, tol: float):
-    """Integral of |alpha^RT_w,i(z)|^2 over z for every active wheel, within a window of influence.
+def band_norms(bands, starts, weights):
+    """||alpha^R(., z_j)|| [m^1.5/N]: the norm of each bare response over its band, (F, M). bands (F, M, L)
+    at grid points starts[j] .. starts[j] + L - 1 of a grid with quadrature weights (G,) [m]."""
+    rows = starts[:, None] + np.arange(bands.shape[2])
+    return np.sqrt(np.einsum("fjl,jl->fj", np.abs(bands) ** 2, weights[rows]))
 
-    The rail response to active wheel i is u_i = sum_j alpha^R(z, z_j) S_ji (eqs. 20-22, S = force_shapes).
+
+def influence_windows(shapes, norms, tol: float):
+    """Window of influence of every active wheel: the contiguous run of wheels lo_i .. hi_i around i whose
+    passive forces are kept in its response (seed eqs. 20-22, u_i = sum_j alpha^R(., z_j) S_ji).
+
     Passive wheel j contributes at most c_j = |S_ji| ||alpha^R(., z_j)|| (triangle inequality); the window
-    is the contiguous run of wheels around i, grown towards the larger neighbour, until what is left out
-    sums to at most tol c_i at every frequency of the chunk (c_i: the active wheel's own bare response
-    norm). It thus follows the computed decay. z is kept within ``margin`` [m] of the window's wheels. The
-    bound ||u_exact - u|| / ||u|| <= sum_excluded c_j / ||u|| is returned.
-
-    responses: bare alpha^R(z, z_j) (F, R, M) [m/N]; shapes (F, M, M); weights: quadrature weights (R,)
-    [m]; z (R,) increasing, wheel_z (M,) [m]. Returns (energy (F, M) [m^3/N^2], relative bound (F, M) [-]).
+    grows towards the larger neighbour until what is left out sums to at most tol c_i at every frequency
+    (c_i: the active wheel's own bare response norm), so it follows the computed decay. shapes (F, M, M)
+    from :func:`passive_wheel_solution`, norms (F, M) from :func:`band_norms`. Returns (lo, hi) (M,) each.
     """
-    nf, _, nm = responses.shape
-    by_wheel = np.ascontiguousarray(np.swapaxes(responses, 1, 2))  # (F, M, R): one row per bare response
-    norms = np.sqrt(np.abs(by_wheel) ** 2 @ weights)  # ||alpha^R(., z_j)||: (F, M)
-    energy = np.empty((nf, nm))
-    bound = np.empty((nf, nm))
-    for i in range(nm):
-        share = np.abs(shapes[:, :, i]) * norms  # (F, M)
-        rel = (share / share[:, i : i + 1]).max(axis=0)  # worst over the chunk, relative to c_i
-        lo = hi = i
-        outside = rel.sum() - rel[i]
-        while outside > tol and (lo > 0 or hi < nm - 1):
-            left = rel[lo - 1] if lo > 0 else -1.0
-            right = rel[hi + 1] if hi < nm - 1 else -1.0
+    share = np.abs(shapes) * norms[:, :, None]  # c_j for active i: (F, M_j, M_i)
+    rel = (share / np.diagonal(share, axis1=1, axis2=2)[:, None, :]).max(axis=0).T.tolist()  # [i][j]
+    nm = len(rel)
+    lo, hi = np.arange(nm), np.arange(nm)
+    for i, r in enumerate(rel):
+        a = b = i
+        outside = sum(r) - r[i]
+        while outside > tol and (a > 0 or b < nm - 1):
+            left = r[a - 1] if a > 0 else -1.0
+            right = r[b + 1] if b < nm - 1 else -1.0
             if left >= right:
-                lo -= 1
-                outside -= left
+                a, outside = a - 1, outside - left
             else:
-                hi += 1
-                outside -= right
-        rz = slice(np.searchsorted(z, wheel_z[lo] - margin), np.searchsorted(z, wheel_z[hi] + margin, "right"))
-        u = np.einsum("fj,fjr->fr", shapes[:, lo : hi + 1, i], by_wheel[:, lo : hi + 1, rz])
-        energy[:, i] = (np.abs(u) ** 2) @ weights[rz]
-        left_out = share.sum(axis=1) - share[:, lo : hi + 1].sum(axis=1)
-        bound[:, i] = np.maximum(left_out, 0) / np.sqrt(energy[:, i])
-    return energy, bound
+                b, outside = b + 1, outside - right
+        lo[i], hi[i] = a, b
+    return lo, hi
+
+
+def windowed_energies(bands, starts, shapes, weights, windows):
+    """Integrals of |alpha^RT_w,i(z)|^2 over z for every active wheel, within its window of influence.
+
+    u_i = sum_{j in window i} alpha^R(z, z_j) S_ji (eqs. 20-22). Each bare response is given on its band
+    of a common grid (the radiation margin around wheel j; beyond it the response has decayed and is left
+    out). The bound ||u_exact - u|| / ||u|| <= sum_{j outside} |S_ji| ||alpha^R(., z_j)|| / ||u|| (triangle
+    inequality) is returned with it, for the first quadrature.
+
+    bands: bare alpha^R(z, z_j) (F, M, L) [m/N] at grid points starts[j] .. starts[j] + L - 1 (starts
+    increasing with j); shapes (F, M, M); weights: Q quadratures over the whole grid (Q, G) [m or -];
+    windows: (lo, hi) from :func:`influence_windows`. Returns (energy (Q, F, M), bound (F, M) [-]).
+    """
+    nf, nm, nb = bands.shape
+    lo, hi = windows
+    share = np.abs(shapes) * band_norms(bands, starts, weights[0])[:, :, None]  # (F, M_j, M_i)
+    j = np.arange(nm)[:, None]
+    left_out = np.sum(share * ((j < lo[None, :]) | (j > hi[None, :])), axis=1)  # (F, M)
+    energy = np.empty((weights.shape[0], nf, nm))
+    for i in range(nm):
+        first = starts[lo[i]]
+        u = np.zeros((nf, starts[hi[i]] + nb - first), complex)
+        for k in range(lo[i], hi[i] + 1):
+            u[:, starts[k] - first : starts[k] - first + nb] += shapes[:, k, i, None] * bands[:, k]
+        energy[:, :, i] = weights[:, first : first + u.shape[1]] @ (u.real**2 + u.imag**2).T
+    return energy, left_out / np.sqrt(energy[0])

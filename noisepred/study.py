@@ -21,7 +21,13 @@ from noisepred import bands as bandmod
 from noisepred import radiation, roughness
 from noisepred.beam import Rail, timoshenko_waves
 from noisepred.contact import hertz_contact
-from noisepred.coupling import passive_transfer_receptance, passive_wheel_solution, windowed_energies
+from noisepred.coupling import (
+    band_norms,
+    influence_windows,
+    passive_transfer_receptance,
+    passive_wheel_solution,
+    windowed_energies,
+)
 from noisepred.decay import EN15461_BAYS, decay_rate, decay_rate_floor, read_limits
 from noisepred.errors import InputError
 from noisepred.presets import data_dir, resolve_data
@@ -195,23 +201,35 @@ def _decay_margin(m: Model, db: float) -> float:
 
 
 class Track:
-    """The bare track of a study over a region [m]: receptances between any points per frequency chunk,
-    and the rail displacement at the supports inside the region (the sleepers that radiate)."""
+    """The bare track of a study: receptances between any points per frequency chunk, and the radiation
+    grid, P points per support bay aligned with the supports, over ``margin`` [m] beyond the outer wheels.
+    Each wheel's bare response is kept on its band of that grid, the bays within ``reach`` of its own
+    (the margin), so the radiation work grows with the number of wheels, not with wheels x train length."""
 
-    def __init__(self, study, m: Model, region: tuple[float, float]):
+    def __init__(self, study, m: Model, margin: float):
         self.m, self.first = m, study["support"]["first_support"]
         sup = study["support"]
         self.truncation = None
         self.support_z = np.zeros(0)
-        self.sleeper_z = np.zeros(0)
-        if m.model == "continuous":
-            return
         d = m.support.spacing
-        n = np.arange(np.ceil((region[0] - self.first) / d), np.floor((region[1] - self.first) / d) + 1)
-        self.sleeper_index = n.astype(int)
-        self.sleeper_z = self.first + d * n
+        self.points = max(RADIATION_POINTS_PER_BAY, int(np.ceil(d / RADIATION_STEP - 1e-9)))
+        self.reach = int(np.ceil(margin / d - 1e-9))
+        wheel_bay = np.floor((m.wheel_z - self.first) / d + 1e-12).astype(int)
+        n0 = wheel_bay[0] - self.reach
+        bays = wheel_bay[-1] + self.reach + 1 - n0
+        self.rad_z = self.first + d * (n0 + np.arange(bays * self.points) / self.points)
+        self.starts = (wheel_bay - self.reach - n0) * self.points  # each wheel's band on the grid
+        self.band = (2 * self.reach + 1) * self.points
+        # the sum over the sleepers as a quadrature on the grid: 1 at every support (every P-th point)
+        self.sleeper_weight = np.zeros(self.rad_z.size)
+        if m.model == "continuous":
+            self.sleeper_z = np.zeros(0)
+            return
+        self.sleeper_weight[:: self.points] = 1.0
+        self.sleeper_z = self.rad_z[:: self.points]
         if m.solver != "truncated":
             return
+        region = (min(self.rad_z[0], m.output_z[0]), max(self.rad_z[-1], m.output_z[-1]))
         if sup["extent"] is not None:
             a, b = sup["extent"]
             outside = [z for z in m.wheel_z if not a <= z <= b]
@@ -235,28 +253,46 @@ class Track:
                 sup["truncation_tolerance_db"],
             )
             self.support_z = self.truncation.support_z
-        self.sleeper_pick = np.searchsorted(self.support_z, self.sleeper_z - 1e-9)
-        inside = (self.sleeper_pick < self.support_z.size) & np.isclose(
-            self.support_z[np.minimum(self.sleeper_pick, self.support_z.size - 1)], self.sleeper_z
-        )
-        self.sleeper_pick, self.sleeper_z = self.sleeper_pick[inside], self.sleeper_z[inside]
+        # a grid support radiates only where the truncated track has a sleeper
+        index = np.round((self.rad_z[:: self.points] - self.first) / d)
+        self.sleeper_weight[:: self.points] = np.isin(index, np.round((self.support_z - self.first) / d))
+        self.sleeper_z = self.rad_z[self.sleeper_weight > 0]
 
-    def solve(self, omega: np.ndarray, z_force, z_response, sleepers: bool = False, exact: bool = False):
-        """BareTrack for forces at z_force and responses at z_response; support_displacement at the
-        sleepers if asked. ``exact``: the infinite periodic track even for a truncated study."""
+    def solve(self, omega: np.ndarray, z_force, z_response, bands: bool = False, exact: bool = False):
+        """BareTrack for forces at z_force and responses at z_response; with ``bands``, also each force's
+        response on its band of the radiation grid (z_force must then be the study's wheels). ``exact``: the
+        infinite periodic track even for a truncated study."""
         m = self.m
-        if m.model == "continuous":
-            rec = continuous_receptance(m.rail, m.support, omega, z_response, z_force)
-            frc = continuous_receptance(m.rail, m.support, omega, z_force, z_force)
-            return BareTrack(rec, frc, np.zeros((omega.size, 0, len(z_force)), complex))
-        if m.solver == "truncated" and not exact:
-            bare = discrete_track(
-                m.rail, self.support_z, support_impedance(m.support, omega), omega, z_force, z_response
+        if m.model == "discrete" and (m.solver != "truncated" or exact):
+            return periodic_track(
+                m.rail,
+                m.support,
+                omega,
+                z_force,
+                z_response,
+                self.first,
+                reach=self.reach if bands else None,
+                points_per_bay=self.points,
             )
-            return BareTrack(bare.receptance, bare.force_receptance, bare.support_displacement[:, self.sleeper_pick])
-        return periodic_track(
-            m.rail, m.support, omega, z_force, z_response, self.first, self.sleeper_index if sleepers else None
-        )
+        z_r = np.concatenate([z_response, self.rad_z]) if bands else np.asarray(z_response, float)
+        if m.model == "continuous":
+            rec = continuous_receptance(m.rail, m.support, omega, z_r, z_force)
+            frc = continuous_receptance(m.rail, m.support, omega, z_force, z_force)
+        else:
+            bare = discrete_track(m.rail, self.support_z, support_impedance(m.support, omega), omega, z_force, z_r)
+            rec, frc = bare.receptance, bare.force_receptance
+        n = len(z_response)
+        if not bands:
+            return BareTrack(rec, frc)
+        rows = self.starts[:, None] + np.arange(self.band)
+        return BareTrack(rec[:, :n], frc, rec[:, n:][:, rows, np.arange(len(z_force))[:, None]])
+
+    def dense(self, bands: np.ndarray) -> np.ndarray:
+        """The wheels' bands placed on the whole radiation grid (zero beyond each band): (F, G, W)."""
+        out = np.zeros((bands.shape[0], self.rad_z.size, bands.shape[1]), complex)
+        for j, start in enumerate(self.starts):
+            out[:, start : start + self.band, j] = bands[:, j]
+        return out
 
 
 def _trapezoid_weights(z: np.ndarray) -> np.ndarray:
@@ -318,11 +354,9 @@ def run_case(study, progress=None) -> xr.Dataset:
     s_rail, s_wheel, rough_info = _roughness_density(study, m)
     margin = _decay_margin(m, study["output"]["radiation_margin_db"])
     d = m.support.spacing
-    rad_dz = min(d / RADIATION_POINTS_PER_BAY, RADIATION_STEP)
-    n0, n1 = np.floor((m.wheel_z[0] - margin) / rad_dz), np.ceil((m.wheel_z[-1] + margin) / rad_dz)
-    rad_z = np.arange(n0, n1 + 1) * rad_dz
     t0 = time.perf_counter()
-    track = Track(study, m, (min(rad_z[0], m.output_z[0]), max(rad_z[-1], m.output_z[-1])))
+    track = Track(study, m, margin)
+    rad_dz = d / track.points
     timings["support layout"] = time.perf_counter() - t0
     lags = roughness_lags(m.wheel_z, m.speed)
     coherent = study["roughness"]["superposition"] == "coherent_rail"
@@ -341,66 +375,46 @@ def run_case(study, progress=None) -> xr.Dataset:
     window_tol = study["output"]["window_tolerance"]
     energy_pf = np.empty((nf, nw))  # seed Fig. 15: int |v|^2 dz over the wagon per unit force
     energy_pf_bare = np.empty((nf, nw))
-    w_rad = _trapezoid_weights(rad_z)
+    w_rad = _trapezoid_weights(track.rad_z)
+    quadratures = np.stack([w_rad, track.sleeper_weight])
     in_wagon = (m.output_z >= m.wagon_span[0] - 1e-9) & (m.output_z <= m.wagon_span[1] + 1e-9)
     w_out = _trapezoid_weights(m.output_z) * in_wagon
     # decay rate of the unloaded track (EN 15461): a force at mid-span of a bay, on the infinite track
     x0 = study["support"]["first_support"] + d / 2
     positions = x0 + EN15461_BAYS * d
     dec = np.empty((nf, positions.size))
-    decay_apart = m.model == "discrete" and m.solver == "truncated"  # the truncated track is not infinite
-    responses = np.concatenate([m.output_z, rad_z] if decay_apart else [m.output_z, rad_z, positions])
-    n_resp = m.output_z.size + rad_z.size
-    forces_at = m.wheel_z if decay_apart else np.append(m.wheel_z, x0)
-    chunk = int(np.clip(CHUNK_BYTES // (16 * responses.size * forces_at.size), 1, CHUNK))
+    chunk = int(np.clip(CHUNK_BYTES // (16 * (m.output_z.size + track.band) * nw), 1, CHUNK))
     t0 = time.perf_counter()
     for lo in range(0, nf, chunk):
         sl = slice(lo, min(lo + chunk, nf))
         w = omega[sl]
-        bare = track.solve(w, forces_at, responses, sleepers=True)
-        if decay_apart:
-            dec[sl] = np.abs(track.solve(w, [x0], positions, exact=True).receptance[:, :, 0]) ** 2
-        else:
-            dec[sl] = np.abs(bare.receptance[:, n_resp:, nw]) ** 2
-            bare = BareTrack(
-                bare.receptance[:, :n_resp, :nw],
-                bare.force_receptance[:, :nw, :nw],
-                bare.support_displacement[:, :, :nw],
-            )
+        bare = track.solve(w, m.wheel_z, m.output_z, bands=True)
+        dec[sl] = np.abs(track.solve(w, [x0], positions, exact=True).receptance[:, :, 0]) ** 2
         pr, shapes = passive_wheel_solution(bare.force_receptance, acr[sl])
         point[sl] = pr
         bare_point[sl] = np.diagonal(bare.force_receptance, axis1=1, axis2=2)
-        tr_out = passive_transfer_receptance(bare.receptance[:, :n_out], shapes)
+        tr_out = passive_transfer_receptance(bare.receptance, shapes)
         transfer[sl] = tr_out
         energy_pf[sl] = w[:, None] ** 2 * (np.abs(tr_out).transpose(0, 2, 1) ** 2 @ w_out)
-        energy_pf_bare[sl] = w[:, None] ** 2 * (np.abs(bare.receptance[:, :n_out]).transpose(0, 2, 1) ** 2 @ w_out)
+        energy_pf_bare[sl] = w[:, None] ** 2 * (np.abs(bare.receptance).transpose(0, 2, 1) ** 2 @ w_out)
         ts = sleeper_transmissibility(m.support, w)
-        rad = bare.receptance[:, n_out:]
         to_sleeper = np.abs(ts) ** 2 / d if m.model == "continuous" else None  # sleeper layer per metre
         if coherent:  # full Gram matrices (no window): their diagonals are the energies
-            u = passive_transfer_receptance(rad, shapes)
+            u = passive_transfer_receptance(track.dense(bare.bands), shapes)
             gram_rail[sl] = np.swapaxes(u * w_rad[None, :, None], 1, 2) @ u.conj()
-            if to_sleeper is None:
-                su = (bare.support_displacement @ shapes) * ts[:, None, None]
-                gram_sleeper[sl] = np.swapaxes(su, 1, 2) @ su.conj()
+            if to_sleeper is None:  # sum over the sleepers of s_i s_j^*, s = ts u at a support
+                sleepers = np.swapaxes(u * track.sleeper_weight[None, :, None], 1, 2) @ u.conj()
+                gram_sleeper[sl] = sleepers * np.abs(ts[:, None, None]) ** 2
             else:
                 gram_sleeper[sl] = gram_rail[sl] * to_sleeper[:, None, None]
             rail_energy[sl] = np.diagonal(gram_rail[sl], axis1=1, axis2=2).real
             sleeper_energy[sl] = np.diagonal(gram_sleeper[sl], axis1=1, axis2=2).real
         else:  # incoherent: each active wheel's own energy, within its window of influence
-            rail_energy[sl], window_bound[sl] = windowed_energies(
-                rad, shapes, w_rad, rad_z, m.wheel_z, margin, window_tol
+            windows = influence_windows(shapes, band_norms(bare.bands, track.starts, w_rad), window_tol)
+            (rail_energy[sl], e_sl), window_bound[sl] = windowed_energies(
+                bare.bands, track.starts, shapes, quadratures, windows
             )
-            if to_sleeper is None:
-                e_sl, _ = windowed_energies(
-                    bare.support_displacement,
-                    shapes,
-                    np.ones(track.sleeper_z.size),
-                    track.sleeper_z,
-                    m.wheel_z,
-                    margin,
-                    window_tol,
-                )
+            if to_sleeper is None:  # the rail displacement at the grid's supports, in the same windows
                 sleeper_energy[sl] = e_sl * np.abs(ts[:, None]) ** 2
             else:
                 sleeper_energy[sl] = rail_energy[sl] * to_sleeper[:, None]

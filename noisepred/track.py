@@ -88,12 +88,12 @@ class BareTrack:
     """Bare discretely supported track, reduced to force points W and response points R.
 
     receptance: alpha(z_R, z_W) [m/N], (F, R, W); force_receptance: alpha(z_W, z_W) [m/N], (F, W, W);
-    support_displacement: rail displacement at each support per unit force at each W [m/N], (F, N, W).
+    bands: the response on a grid around each force (see :func:`periodic_track`), (F, W, L), if asked.
     """
 
     receptance: np.ndarray
     force_receptance: np.ndarray
-    support_displacement: np.ndarray
+    bands: np.ndarray | None = None
 
 
 def discrete_track(
@@ -121,7 +121,6 @@ def discrete_track(
     nf, n, nw = omega.size, sz.size, zw.size
     receptance = np.empty((nf, zr.size, nw), complex)
     force_receptance = np.empty((nf, nw, nw), complex)
-    support_disp = np.empty((nf, n, nw), complex)
     eye = np.eye(n)
     for lo in range(0, nf, _CHUNK):
         sl = slice(lo, lo + _CHUNK)
@@ -130,10 +129,9 @@ def discrete_track(
         g_sw = free_rail_matrix(rail, w, sz, zw)
         z = zs[sl][:, :, None]
         react = np.linalg.solve(eye + z * g_ss, z * g_sw)
-        support_disp[sl] = g_sw - g_ss @ react
         receptance[sl] = free_rail_matrix(rail, w, zr, zw) - free_rail_matrix(rail, w, zr, sz) @ react
         force_receptance[sl] = free_rail_matrix(rail, w, zw, zw) - np.swapaxes(g_sw, 1, 2) @ react
-    return BareTrack(receptance, force_receptance, support_disp)
+    return BareTrack(receptance, force_receptance)
 
 
 def support_layout(z_min: float, z_max: float, spacing: float, beyond: int, offset: float = 0.0) -> np.ndarray:
@@ -191,16 +189,132 @@ def lattice_size(rail: Rail, support: Support, omega: np.ndarray, tol: float = 1
 
 
 def _geometric_scan(x: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """y[n] = x[n] + q y[n - 1] along axis 1 (y starts at x[0]), by doubling: after the step of shift s,
-    y[n] holds sum_{k < 2s} q^k x[n - k] (a parallel prefix scan; |q| < 1 keeps it stable)."""
+    """y[n] = x[n] + q y[n - 1] along axis 1 (y starts at x[0]), q (F,), by doubling: after the step of
+    shift s, y[n] holds sum_{k < 2s} q^k x[n - k] (a parallel prefix scan; |q| < 1 keeps it stable)."""
     y = x.copy()
-    qs = np.broadcast_to(q, (x.shape[0], 1, 1)).astype(complex)
+    qs = q.astype(complex)[:, None, None]
     shift = 1
     while shift < x.shape[1]:
         y[:, shift:] += qs * y[:, :-shift]
         qs = qs * qs
         shift *= 2
     return y
+
+
+def _sums_at(sums: np.ndarray, r: np.ndarray, half: int, lo: int, hi: int, decay: np.ndarray) -> np.ndarray:
+    """L_j or R_j, computed at bays lo - half .. hi - half relative to each force (sums (F, n, W)), at
+    relative bays r: (n_r,) for all forces alike, or (C, W) per force. Beyond the reactions kept (|r| >
+    half) the sums decay as q_j^n: decay[:, n] = q_j^n."""
+    idx = np.clip(r + half, lo, hi) - lo
+    scale = decay[:, np.maximum(r - half, 0) + np.maximum(-half - r, 0)]
+    if r.ndim == 1:
+        return sums[:, idx] * scale[:, :, None]
+    return sums.reshape(sums.shape[0], -1)[:, idx * sums.shape[2] + np.arange(sums.shape[2])] * scale
+
+
+def _periodic_response(
+    rail: Rail,
+    support: Support,
+    omega: np.ndarray,
+    xi_force: np.ndarray,
+    xi: np.ndarray,
+    rel: np.ndarray,
+    tol: float,
+    reach: int | None = None,
+    points: int = 1,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The sums of :func:`periodic_track` for unit forces at W points, force w at ``xi_force[w]`` [m] into
+    its own bay. Returns the receptance (F, C, W) at C points given relative to each force (point c lies
+    ``rel[c, w]`` bays from force w's bay, ``xi[c]`` [m] into its bay) and, with ``reach`` = B, the bands
+    (F, W, 2 B + 1, P): every force's response at the ``points`` = P points l d / P of each bay -B .. B."""
+    from noisepred.beam import timoshenko_waves
+
+    d = support.spacing
+    nw, nc = xi_force.size, xi.size
+    omega = np.atleast_1d(omega)
+    out = np.zeros((omega.size, nc, nw), complex)
+    band = None if reach is None else np.zeros((omega.size, nw, 2 * reach + 1, points), complex)
+    xi_band = np.arange(points) * d / points
+    # the force's own bay: the free rail directly
+    own_c, own_w = np.nonzero(rel == 0)
+    out[:, own_c, own_w] = timoshenko_receptance(rail, omega, xi[own_c] - xi_force[own_w])
+    if band is not None:
+        band[:, :, reach] = timoshenko_receptance(rail, omega, np.subtract.outer(xi_force, xi_band))
+    needed = [rel.min(), rel.max() + 1] if nc else []  # L_j is needed at rel, R_j at rel + 1
+    needed += [0, 1] + ([] if reach is None else [-reach, reach + 1])  # 0, 1: where the force enters
+    if nw == 0 or (nc == 0 and reach is None):
+        return out, band
+    k, a = timoshenko_waves(rail, omega)
+    zs = support_impedance(support, omega)
+    sizes = lattice_size(rail, support, omega, tol)
+    cells = nc + (0 if reach is None else (2 * reach + 1) * points)
+    bay = np.arange(-reach, reach + 1) if reach is not None else np.zeros(0, int)
+    groups = []
+    for size in np.unique(sizes):  # frequencies sharing K, in groups of bounded memory
+        same = np.nonzero(sizes == size)[0]
+        step = max(1, int(_PERIODIC_BYTES // (16 * (4 * (size + 1) + 4 * cells) * nw)))
+        groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
+    for size, sel in groups:
+        if sel[-1] - sel[0] + 1 == sel.size:  # contiguous frequencies: work on views
+            sel = slice(sel[0], sel[-1] + 1)
+        half = size // 2
+        theta = 2 * np.pi * np.arange(size) / size
+        kk, aa, z = k[sel], a[sel], zs[sel]
+        q = np.exp(-1j * kk * d)  # (f, 2)
+        # A_j, B_j over their common denominator D_j = (1 - q_j e^{i theta})(1 - q_j e^{-i theta}):
+        # A_j = e^{-i theta} (1 - q_j e^{i theta}) / D_j, B_j = (1 - q_j e^{-i theta}) / D_j,
+        # so G = sum_j a_j (q_j A_j + B_j) = sum_j a_j (1 - q_j^2) / D_j
+        inv = np.stack([1 / ((1 + q[:, j, None] ** 2) - q[:, j, None] * (2 * np.cos(theta))) for j in range(2)], -1)
+        lattice = inv @ (aa * (1 - q**2))[:, :, None]  # G(theta): (f, K, 1)
+        to_left = np.exp(-1j * kk[:, :, None] * (d - xi_force))  # e^{-i k_j (d - xi_x)}: (f, 2, W)
+        to_right = np.exp(-1j * kk[:, :, None] * xi_force)  # e^{-i k_j xi_x}
+        qq = q[:, :, None]
+        h = inv @ (aa[:, :, None] * (to_right - qq * to_left)) + (np.exp(-1j * theta)[None, :, None] * inv) @ (
+            aa[:, :, None] * (to_left - qq * to_right)
+        )  # h_x(theta) e^{i n_x theta}: (f, K, W)
+        p_rel = sfft.ifft(h * (-z[:, None, None] / (1 + z[:, None, None] * lattice)), axis=1)  # P_{n_x + m}
+        x = np.zeros((kk.shape[0], size + 1, nw), complex)  # reactions at m = -half .. half (|m| < half kept)
+        x[:, half : 2 * half] = p_rel[:, :half]
+        x[:, 1:half] = p_rel[:, size - half + 1 :]
+        lo, hi = np.clip([min(needed), max(needed)], -half, half) + half  # the bays needed, as indices into x
+        powers = np.empty((kk.shape[0], max(lo, size - hi) + 1, 2), complex)  # q_j^n for the sums up to lo, from hi
+        powers[:, 0], powers[:, 1:] = 1, q[:, None]
+        np.cumprod(powers, axis=1, out=powers)
+        beyond = max(max(needed) - half, -half - min(needed), 0)  # bays beyond the reactions kept
+        decay = q[:, None, :] ** np.arange(beyond + 1)[None, :, None]  # there the sums decay as q_j^n
+
+        out_g = out[sel]  # a copy if sel is not a slice, written back below
+        band_g = None if band is None else band[sel]
+        for j in range(2):
+            pj = powers[:, :, j]
+            seg_l, seg_r = x[:, lo : hi + 1].copy(), x[:, lo : hi + 1].copy()
+            seg_l[:, 0] = np.einsum("fm,fmw->fw", pj[:, lo::-1], x[:, : lo + 1])  # L_j at the first bay
+            seg_r[:, -1] = np.einsum("fm,fmw->fw", pj[:, : size + 1 - hi], x[:, hi:])  # R_j at the last
+            # the point force itself is a source too: to the bays beyond its own, through the same sums
+            seg_l[:, half + 1 - lo] += to_left[:, j]
+            seg_r[:, half - lo] += to_right[:, j]
+            left_sum = _geometric_scan(seg_l, q[:, j])  # L_j[m], m = lo .. hi
+            right_sum = np.ascontiguousarray(_geometric_scan(seg_r[:, ::-1], q[:, j])[:, ::-1])  # R_j[m]
+            if nc:
+                phase = np.exp(-1j * kk[:, j, None] * xi)  # e^{-i k_j xi_z}: (f, C)
+                near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase  # far: e^{-i k_j (d - xi_z)}
+                out_g += near[:, :, None] * _sums_at(left_sum, rel, half, lo, hi, decay[..., j])
+                out_g += far[:, :, None] * _sums_at(right_sum, rel + 1, half, lo, hi, decay[..., j])
+            if band is not None:
+                phase = np.exp(-1j * kk[:, j, None] * xi_band)  # (f, P)
+                near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase
+                band_g += (
+                    np.swapaxes(_sums_at(left_sum, bay, half, lo, hi, decay[..., j]), 1, 2)[..., None]
+                    * near[:, None, None, :]
+                )  # (f, W, 2B+1, P)
+                band_g += (
+                    np.swapaxes(_sums_at(right_sum, bay + 1, half, lo, hi, decay[..., j]), 1, 2)[..., None]
+                    * far[:, None, None, :]
+                )
+        out[sel] = out_g
+        if band is not None:
+            band[sel] = band_g
+    return out, band
 
 
 def periodic_track(
@@ -210,9 +324,10 @@ def periodic_track(
     z_force: np.ndarray,
     z_response: np.ndarray,
     first_support: float = 0.0,
-    support_index: np.ndarray | None = None,
     tol: float = 1e-10,
-):
+    reach: int | None = None,
+    points_per_bay: int = 1,
+) -> BareTrack:
     """Exact receptances of an infinite rail on infinitely many identical, evenly spaced supports.
 
     Supports at s_n = first_support + n d for every integer n (no truncation). Write a point x as
@@ -228,80 +343,35 @@ def periodic_track(
 
     P(theta) has no free-rail poles (h and G share them), so its inverse FFT over K points gives the
     reactions P_n of the whole infinite track (:func:`lattice_size`). The response is then seed eq. 20
-    summed over every support, done cell by cell with two recursions per wave (for z in bay p):
+    summed over every support and the force itself, with two recursions per wave (z in bay p):
 
-        alpha(z, x) = alpha(z - x) + sum_j a_j [e^{-i k_j xi_z} L_j[p] + e^{-i k_j (d - xi_z)} R_j[p + 1]],
-        L_j[p] = P_p + q_j L_j[p - 1],   R_j[p] = P_p + q_j R_j[p + 1].
+        alpha(z, x) = sum_j a_j [e^{-i k_j xi_z} L_j[p] + e^{-i k_j (d - xi_z)} R_j[p + 1]]   (p != n_x),
+        L_j[p] = P_p + q_j L_j[p - 1],   R_j[p] = P_p + q_j R_j[p + 1],
 
-    Cost per force point and frequency: one FFT of K and recursions over the bays spanned, whatever the
-    number of response points. support: Support (eq. 18 impedance), omega [rad/s] (F,), z_force [m] (W,),
-    z_response [m] (R,), support_index: integer support numbers n (relative to first_support) at which to
-    return the rail displacement -P_n / Z_s. Returns BareTrack (support_displacement (F, len(idx), W)).
+    where the force enters L_j as a source e^{-i k_j (d - xi)} at bay n_x + 1 and R_j as e^{-i k_j xi} at
+    bay n_x; in the force's own bay the free-rail term alpha(z - x) is added directly. Everything is
+    relative to the force's bay and the sums are needed only over the bays spanned, so the cost per force
+    and frequency is one FFT of K plus the response points. support: Support (eq. 18 impedance), omega
+    [rad/s] (F,), z_force [m] (W,), z_response [m] (R,).
+
+    With ``reach`` = B, also the response around each force: at the P = ``points_per_bay`` points
+    s_n + l d / P of every bay n within B bays of the force's bay, as BareTrack.bands (F, W, (2 B + 1) P),
+    bay-major; row w starts at the support B bays before force w's bay, and the first point of each bay is
+    the rail displacement at a support.
     """
-    from noisepred.beam import timoshenko_waves
-
     omega = np.atleast_1d(np.asarray(omega, float))
+    zw, zr = np.asarray(z_force, float), np.asarray(z_response, float)
     d = support.spacing
-    zw = np.asarray(z_force, float)
-    zr = np.asarray(z_response, float)
-    idx = np.zeros(0, int) if support_index is None else np.asarray(support_index, int)
-    k, a = timoshenko_waves(rail, omega)
-    zs = support_impedance(support, omega)
-    sizes = lattice_size(rail, support, omega, tol)
-
-    def cell(x):
-        n = np.floor((x - first_support) / d + 1e-12).astype(int)
-        return n, x - first_support - n * d
-
-    nw, xw = cell(zw)
-    nr, xr = cell(zr)
-    receptance = free_rail_matrix(rail, omega, zr, zw)
-    force_receptance = free_rail_matrix(rail, omega, zw, zw)
-    support_disp = np.zeros((omega.size, idx.size, zw.size), complex)
-    cells = np.concatenate([nr, nw, idx])
-    groups = []
-    for size in np.unique(sizes):  # frequencies sharing K, in groups of bounded memory
-        same = np.nonzero(sizes == size)[0]
-        span = cells.max() - cells.min() + size + 1
-        step = max(1, int(_PERIODIC_BYTES // (16 * 6 * (span + cells.size + size) * max(zw.size, 1))))
-        groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
-    for size, sel in groups:
-        half = size // 2
-        n_lo, n_hi = min(cells.min(), nw.min()) - half, max(cells.max(), nw.max()) + half + 1
-        e = np.exp(2j * np.pi * np.arange(size) / size)[None, :, None]
-        kk, aa = k[sel], a[sel]
-        q = np.exp(-1j * kk * d)  # (f, 2)
-        qe = q[:, None, :]
-        right = 1 / np.concatenate([e - qe, 1 - qe * e], -1)  # A_j = 1/(e^{i theta} - q_j), B_j: (f, K, 4)
-        lattice = right @ np.concatenate([aa * q, aa], -1)[:, :, None]  # G(theta): (f, K, 1)
-        coef = np.concatenate(
-            [
-                aa[:, None, :] * np.exp(-1j * kk[:, None, :] * (d - xw[None, :, None])),
-                aa[:, None, :] * np.exp(-1j * kk[:, None, :] * xw[None, :, None]),
-            ],
-            -1,
-        )  # (f, W, 4)
-        p_hat = -zs[sel][:, None, None] * (right @ np.swapaxes(coef, 1, 2)) / (1 + zs[sel][:, None, None] * lattice)
-        p_rel = sfft.ifft(p_hat, axis=1)  # P_{n_x + m}, m mod K: (f, K, W)
-        m = np.arange(n_lo, n_hi)[:, None] - nw[None, :]  # (N, W) bay offsets from each force's bay
-        reactions = np.where(np.abs(m) < half, p_rel[:, m % size, np.arange(zw.size)[None, :]], 0)  # (f, N, W)
-        ci = cells - n_lo
-        xi_all = np.concatenate([xr, xw, np.zeros(idx.size)])
-        total = np.zeros((sel.size, cells.size, zw.size), complex)
-        for j in range(2):
-            qj = q[:, j][:, None, None]
-            left_sum = _geometric_scan(reactions, qj)  # L_j[p]
-            right_sum = _geometric_scan(reactions[:, ::-1], qj)[:, ::-1]  # R_j[p]
-            right_sum = np.concatenate([right_sum, np.zeros_like(right_sum[:, :1])], axis=1)  # R_j[N] = 0
-            near = aa[:, j, None] * np.exp(-1j * kk[:, j, None] * xi_all[None, :])  # (f, cells)
-            far = aa[:, j, None] * np.exp(-1j * kk[:, j, None] * (d - xi_all[None, :]))
-            total += near[:, :, None] * left_sum[:, ci]
-            total += far[:, :, None] * right_sum[:, ci + 1]
-        receptance[sel] += total[:, : nr.size]
-        force_receptance[sel] += total[:, nr.size : nr.size + nw.size]
-        if idx.size:
-            support_disp[sel] = -reactions[:, idx - n_lo] / zs[sel][:, None, None]
-    return BareTrack(receptance, force_receptance, support_disp)
+    pts = np.concatenate([zr, zw])
+    n_pt = np.floor((pts - first_support) / d + 1e-12).astype(int)
+    xi = pts - first_support - n_pt * d
+    n_w, xi_w = n_pt[zr.size :], xi[zr.size :]
+    out, bands = _periodic_response(
+        rail, support, omega, xi_w, xi, n_pt[:, None] - n_w[None, :], tol, reach, points_per_bay
+    )
+    if bands is not None:
+        bands = bands.reshape(omega.size, zw.size, -1)
+    return BareTrack(out[:, : zr.size], out[:, zr.size :], bands)
 
 
 @dataclass(frozen=True)

@@ -114,22 +114,34 @@ def test_single_wheel_coupled_solve_is_eq_1(rail, support, contact_receptance):
 
 
 def test_window_of_influence_keeps_its_bound(rail, support, contact_receptance):
-    """Whole-train check: 40 wheels (10 container wagons, 196 m). With a loose tolerance (1e-2) the window
-    leaves passive wheels out; the energy of every active wheel's response stays within the bound the
-    window reports ((1 +- eps)^2 on ||u||^2), against the full sum over all wheels (tol = 0)."""
-    from noisepred.coupling import windowed_energies
+    """Whole-train check: 40 wheels (10 container wagons, 196 m), bands wide enough to hold the whole
+    train. Against the exact energies (every passive force, seed eqs. 20-22, evaluated from the dense
+    response on the same grid, a separate path of the solver): tolerance 0 reproduces them (1e-9, round-
+    off), and with a loose tolerance (1e-2) the window leaves passive wheels out and every active wheel's
+    energy stays within the bound it reports ((1 +- eps)^2 on ||u||^2)."""
+    from noisepred.coupling import band_norms, influence_windows, windowed_energies
     from noisepred.schema import vehicle_wheels
 
     wheels = np.array(vehicle_wheels(10, 19.64, 14.2, 1.8, 0.3))
     f = np.array([300.0, 1000.0, 2500.0, 4800.0])
     w = 2 * np.pi * f
-    z = np.arange(wheels[0] - 40, wheels[-1] + 40, 0.1)
-    weights = np.gradient(z)
-    bare = periodic_track(rail, support, w, wheels, z)
+    d, points = support.spacing, 6
+    bay = np.floor(wheels / d + 1e-12).astype(int)
+    reach = bay[-1] - bay[0] + 67  # the whole train plus 40 m
+    n0 = bay[0] - reach
+    z = d * (n0 + np.arange((bay[-1] + reach + 1 - n0) * points) / points)
+    weights = np.full(z.size, d / points)
+    starts = (bay - reach - n0) * points
+    bare = periodic_track(rail, support, w, wheels, z, reach=reach, points_per_bay=points)
     _, shapes = passive_wheel_solution(bare.force_receptance, contact_receptance(w))
-    exact, none = windowed_energies(bare.receptance, shapes, weights, z, wheels, 40.0, 0.0)
+    u = bare.receptance @ shapes  # (F, z, active wheel)
+    exact = np.einsum("fzi,z->fi", np.abs(u) ** 2, weights)
+    norms = band_norms(bare.bands, starts, weights)
+    (every,), none = windowed_energies(bare.bands, starts, shapes, weights[None], influence_windows(shapes, norms, 0.0))
     assert np.all(none == 0)
-    loose, eps = windowed_energies(bare.receptance, shapes, weights, z, wheels, 40.0, 1e-2)
-    assert eps.max() > 0  # something was left out
+    np.testing.assert_allclose(every, exact, rtol=1e-9)
+    windows = influence_windows(shapes, norms, 1e-2)
+    (loose,), eps = windowed_energies(bare.bands, starts, shapes, weights[None], windows)
+    assert eps.max() > 0 and np.any(windows[1] - windows[0] < wheels.size - 1)  # something was left out
     ratio = np.sqrt(loose / exact)
     assert np.all(ratio <= 1 + eps + 1e-9) and np.all(ratio >= 1 - eps - 1e-9)

@@ -113,6 +113,32 @@ def test_truncated_model_converges_to_periodic(rail, support):
     assert errors[-1] < 1e-3
 
 
+def test_periodic_fast_paths_agree_with_dense_solve(rail, support):
+    """The periodic solver's response points (near and far: up to 40 m, beyond the reactions the lattice
+    keeps at low frequency, where its sums continue geometrically) and its radiation bands (6 points per
+    bay, 30 bays either side) against the seed's dense solve of the truncated model with 200 supports
+    beyond the region (converged to 0.001 dB, test above): within 1e-6 of the largest response per
+    force and frequency, and within 0.001 dB wherever the response is within 60 dB of that."""
+    f = np.arange(50.0, 5001.0, 110.0)
+    w = 2 * np.pi * f
+    forces = np.array([0.3, 2.1, 0.0, 7.45])
+    d, reach, points = support.spacing, 30, 6
+    bay = np.floor(forces / d + 1e-12)
+    grid = (bay[:, None] - reach) * d + np.arange((2 * reach + 1) * points) * d / points  # (W, L)
+    z = np.concatenate([np.linspace(-40.0, 40.0, 161), forces + 0.013])
+    sz = support_layout(-45.0, 45.0, d, 200)
+    solve = discrete_track(rail, sz, support_impedance(support, w), w, forces, np.concatenate([z, grid.ravel()]))
+    dense = solve.receptance[:, : z.size]
+    on_bands = solve.receptance[:, z.size :].reshape(f.size, *grid.shape, forces.size)
+    on_bands = on_bands[:, np.arange(forces.size), :, np.arange(forces.size)].transpose(1, 0, 2)  # (F, W, L)
+    fast = periodic_track(rail, support, w, forces, z, reach=reach, points_per_bay=points)
+    for got, ref, axis in ((fast.receptance, dense, 1), (fast.bands, on_bands, 2)):
+        scale = np.abs(ref).max(axis=axis, keepdims=True)
+        assert np.max(np.abs(got - ref) / scale) < 1e-6
+        near = np.abs(ref) > 1e-3 * scale
+        assert np.max(np.abs(20 * np.log10(np.abs(got[near] / ref[near])))) < 1e-3
+
+
 def test_automatic_truncation_meets_its_tolerance(rail, support):
     """choose_truncation picks n; doubling n must change the point receptance by < 0.01 dB, checked here
     independently at a quarter-span point that was not the probe (a 20 Hz grid to keep it quick)."""
