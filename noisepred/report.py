@@ -98,45 +98,40 @@ def annotate(ds: xr.Dataset) -> xr.Dataset:
 
 def encode(ds: xr.Dataset) -> xr.Dataset:
     """Complex variables to _real/_imag pairs, booleans to int8 flags (what netCDF3 can store)."""
-    out = ds.copy()
-    for name in list(out.data_vars):
-        da = out[name]
+    data = {}
+    for name, da in ds.data_vars.items():
         if np.iscomplexobj(da):
-            for part, values in (("real", da.real), ("imag", da.imag)):
-                v = values.copy()
-                v.attrs = {
-                    **da.attrs,
-                    "long_name": f"{da.attrs['long_name']} ({part} part)",
-                    "complex_part": part,
-                }
-                out[f"{name}_{part}"] = v
-            out = out.drop_vars(name)
+            for part, values in (("real", da.values.real), ("imag", da.values.imag)):
+                attrs = {**da.attrs, "long_name": f"{da.attrs['long_name']} ({part} part)", "complex_part": part}
+                data[f"{name}_{part}"] = xr.Variable(da.dims, values.copy(), attrs)
         elif da.dtype == bool:
-            out[name] = da.astype("int8")
-            out[name].attrs.update(da.attrs, flag_values=np.array([0, 1], "int8"), flag_meanings="false true")
-    for key, value in list(out.attrs.items()):
-        if isinstance(value, bool):
-            out.attrs[key] = int(value)
-    return out
+            attrs = {**da.attrs, "flag_values": np.array([0, 1], "int8"), "flag_meanings": "false true"}
+            data[name] = xr.Variable(da.dims, da.values.astype("int8"), attrs)
+        else:
+            data[name] = da.variable
+    attrs = {k: int(v) if isinstance(v, bool) else v for k, v in ds.attrs.items()}
+    return xr.Dataset(data, coords=ds.coords, attrs=attrs)
 
 
 def decode(ds: xr.Dataset) -> xr.Dataset:
-    """The inverse of :func:`encode`."""
-    for name in [n for n in ds.data_vars if str(n).endswith("_real")]:
-        base = str(name)[: -len("_real")]
-        imag = f"{base}_imag"
-        if imag in ds:
-            attrs = {k: v for k, v in ds[name].attrs.items() if k != "complex_part"}
+    """The inverse of :func:`encode` (one new Dataset, not one merge per variable)."""
+    data = {}
+    for name, da in ds.data_vars.items():
+        name = str(name)
+        attrs = dict(da.attrs)
+        if name.endswith(("_real", "_imag")) and f"{name[:-5]}_{'imag' if name.endswith('_real') else 'real'}" in ds:
+            if name.endswith("_imag"):
+                continue
+            base = name[: -len("_real")]
+            attrs.pop("complex_part", None)
             attrs["long_name"] = attrs["long_name"].removesuffix(" (real part)")
-            ds[base] = ds[name] + 1j * ds[imag]
-            ds[base].attrs = attrs
-            ds = ds.drop_vars([name, imag])
-    for name in ds.data_vars:
-        if "flag_meanings" in ds[name].attrs:
-            attrs = {k: v for k, v in ds[name].attrs.items() if k not in ("flag_values", "flag_meanings")}
-            ds[name] = ds[name].astype(bool)
-            ds[name].attrs = attrs
-    return ds
+            data[base] = xr.Variable(da.dims, da.values + 1j * ds[f"{base}_imag"].values, attrs)
+        elif "flag_meanings" in attrs:
+            attrs = {k: v for k, v in attrs.items() if k not in ("flag_values", "flag_meanings")}
+            data[name] = xr.Variable(da.dims, da.values.astype(bool), attrs)
+        else:
+            data[name] = da.variable
+    return xr.Dataset(data, coords=ds.coords, attrs=ds.attrs)
 
 
 @contextmanager
@@ -180,8 +175,10 @@ def write_netcdf(ds: xr.Dataset, path: Path, study_text: str | None = None) -> N
     for key, value in list(enc.attrs.items()):
         if isinstance(value, (list, tuple)):
             enc.attrs[key] = np.asarray(value, float)
-    with atomic_path(path) as tmp:
-        enc.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+    # through a file object: given a path inside a dask worker, xarray takes a lock on the scheduler for
+    # every write (0.5-1 s per sweep case instead of 0.03 s)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        enc.to_netcdf(fh, engine="scipy", format="NETCDF3_64BIT")
 
 
 def open_result(path: Path) -> xr.Dataset:

@@ -15,6 +15,7 @@ import json
 import logging
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 
 from noisepred.errors import InputError
@@ -23,6 +24,18 @@ from noisepred.schema import SCHEMA
 from noisepred.study import build_model, preflight, run_case
 
 log = logging.getLogger("noisepred")
+
+#: Environment of local dask workers: one BLAS thread each (the workers are the parallelism), and glibc
+#: malloc limits as its adaptive defaults reach them. dask's nanny sets MALLOC_TRIM_THRESHOLD_ = 64 KiB,
+#: which also switches off malloc's adaptive mmap threshold: every large temporary array is then mapped
+#: afresh and page-faulted in (ten times the page faults; a case ran 1.5x slower in a worker).
+WORKER_ENV = {
+    "MALLOC_TRIM_THRESHOLD_": 64 * 2**20,
+    "MALLOC_MMAP_THRESHOLD_": 32 * 2**20,
+    "OMP_NUM_THREADS": 1,
+    "OPENBLAS_NUM_THREADS": 1,
+    "MKL_NUM_THREADS": 1,
+}
 
 
 def cases(study: dict) -> list[dict[str, float]]:
@@ -88,10 +101,10 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
         if scheduler:
             client = Client(scheduler)
         else:
-            one_thread = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
-            cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, env=one_thread
-            )
+            import dask
+
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         try:
             futures = [client.submit(_run_one, study, v, str(p), pure=False) for v, p in missing]
@@ -113,19 +126,35 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
     return combine(todo, paths)
 
 
+def _same(a, b) -> bool:
+    try:
+        return bool(np.array_equal(a, b))
+    except (TypeError, ValueError):
+        return a == b
+
+
 def combine(todo: list[dict], paths: list[Path]) -> xr.Dataset:
-    """Stack the case files into one Dataset with the swept keys as dimensions."""
+    """Stack the case files into one Dataset with the swept keys as dimensions (the cases are the row-major
+    product of the swept values, and no sweepable key changes a case's shape: schema.SWEEPABLE)."""
     parts = []
-    for values, path in zip(todo, paths, strict=True):
+    for path in paths:
         ds = open_result(path)
-        ds = ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims])
-        for name, value in values.items():
-            ds = ds.expand_dims({name: [value]})
-        parts.append(ds)
+        parts.append(ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims]))
     if not todo[0]:
         return parts[0]
-    out = xr.combine_by_coords(parts, combine_attrs="drop_conflicts")
-    for name in todo[0]:
+    names = list(todo[0])
+    values = {n: list(dict.fromkeys(v[n] for v in todo)) for n in names}
+    shape = [len(values[n]) for n in names]
+    first = parts[0]
+    data = {
+        name: xr.Variable(
+            [*names, *var.dims], np.stack([p[name].values for p in parts]).reshape(*shape, *var.shape), var.attrs
+        )
+        for name, var in first.data_vars.items()
+    }
+    attrs = {k: v for k, v in first.attrs.items() if all(k in p.attrs and _same(p.attrs[k], v) for p in parts)}
+    out = xr.Dataset(data, coords={**first.coords, **values}, attrs=attrs)
+    for name in names:
         section, key = name.split(".")
         spec = SCHEMA[section][key]
         out[name].attrs.update(units=spec.unit, long_name=f"swept {name}: {spec.doc}")
