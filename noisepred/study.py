@@ -594,7 +594,7 @@ def _log_case(study, m, track, margin, rad_dz, timings, ds, need_bw):
     elif m.model == "discrete":
         log.info("periodic track: exact infinite supports (no truncation)")
     log.info(
-        "radiation integrals over %.1f m beyond the outer wheels (%.0f dB of decay), spacing %.3f m",
+        "radiation integrals over %.1f m either side of each wheel (%.0f dB of decay), spacing %.3f m",
         margin,
         study["output"]["radiation_margin_db"],
         rad_dz,
