@@ -68,13 +68,14 @@ def case_digest(study: dict, values: dict[str, float]) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
-def _run_one(study: dict, values: dict, path: str) -> str:
-    """Compute one case and write it (atomically) to ``path``; runs in a worker process under dask."""
+def _run_one(study: dict, values: dict, path: str) -> xr.Dataset:
+    """Compute one case and write it (atomically) to ``path``; runs in a worker process under dask. The
+    Dataset comes back too, so that the sweep does not read back what it has just written."""
     ds = run_case(case_study(study, values))
     for name, value in values.items():
         ds.attrs[f"case_{name}"] = value
     write_netcdf(ds, Path(path))
-    return path
+    return ds
 
 
 def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | None = None, progress=None):
@@ -89,6 +90,7 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
     missing = [(v, p) for v, p in zip(todo, paths, strict=True) if not p.exists()]
     log.info("sweep: %d cases, %d already done, %d to run", len(todo), len(todo) - len(missing), len(missing))
     done = len(todo) - len(missing)
+    results = {}  # path -> Dataset of the cases computed now
     if progress:
         progress(done / len(todo))
     if missing:
@@ -107,9 +109,9 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         try:
-            futures = [client.submit(_run_one, study, v, str(p), pure=False) for v, p in missing]
-            for fut in as_completed(futures):
-                fut.result()
+            futures = {client.submit(_run_one, study, v, str(p), pure=False): p for v, p in missing}
+            for fut, ds in as_completed(futures, with_results=True):
+                results[futures[fut]] = ds
                 done += 1
                 if progress:
                     progress(done / len(todo))
@@ -119,11 +121,11 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
                 cluster.close()
     else:
         for values, path in missing:
-            _run_one(study, values, str(path))
+            results[path] = _run_one(study, values, str(path))
             done += 1
             if progress:
                 progress(done / len(todo))
-    return combine(todo, paths)
+    return combine(todo, [results[p] if p in results else open_result(p) for p in paths])
 
 
 def _same(a, b) -> bool:
@@ -133,13 +135,10 @@ def _same(a, b) -> bool:
         return a == b
 
 
-def combine(todo: list[dict], paths: list[Path]) -> xr.Dataset:
-    """Stack the case files into one Dataset with the swept keys as dimensions (the cases are the row-major
+def combine(todo: list[dict], results: list[xr.Dataset]) -> xr.Dataset:
+    """Stack the cases into one Dataset with the swept keys as dimensions (the cases are the row-major
     product of the swept values, and no sweepable key changes a case's shape: schema.SWEEPABLE)."""
-    parts = []
-    for path in paths:
-        ds = open_result(path)
-        parts.append(ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims]))
+    parts = [ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims]) for ds in results]
     if not todo[0]:
         return parts[0]
     names = list(todo[0])
