@@ -45,9 +45,10 @@ def lag_kernel(omega: np.ndarray, lags: np.ndarray, cell_width: np.ndarray) -> n
     hertz, far faster than the receptances change; integrating them exactly across each cell is the
     seed's step from eq. B9 to eq. B13, applied cell by cell, so the narrow-band grid need not resolve
     1 / t_0. The diagonal is 1: the identity kernel is the incoherent sum."""
-    dt = np.subtract.outer(np.asarray(lags, float), np.asarray(lags, float))  # (M, M)
-    w = np.asarray(omega, float)[:, None, None]
-    return np.exp(1j * w * dt) * np.sinc(np.asarray(cell_width, float)[:, None, None] * dt)
+    tau = np.asarray(lags, float)
+    dt = np.subtract.outer(tau, tau)  # (M, M)
+    phase = np.exp(1j * np.multiply.outer(np.asarray(omega, float), tau))  # e^{i omega tau_i}: (F, M)
+    return phase[:, :, None] * phase.conj()[:, None, :] * np.sinc(np.asarray(cell_width, float)[:, None, None] * dt)
 
 
 def coherent_sum(transfer: np.ndarray, forces: np.ndarray, roughness_density, kernel) -> np.ndarray:
@@ -56,7 +57,7 @@ def coherent_sum(transfer: np.ndarray, forces: np.ndarray, roughness_density, ke
     B13 generalised to M wheels; Appendix A: the coherent sum of the active/passive cases is the exact
     coupled response). transfer (F, R, M), forces (F, M), roughness_density (F,), kernel (F, M, M)."""
     amp = transfer * forces[:, None, :]
-    cross = np.einsum("fri,fij->frj", amp, kernel)
+    cross = amp @ kernel  # (F, R, M)
     return np.einsum("frj,frj->fr", cross, amp.conj()).real * np.asarray(roughness_density)[:, None]
 
 
