@@ -36,6 +36,14 @@ WORKER_ENV = {
     "OPENBLAS_NUM_THREADS": 1,
     "MKL_NUM_THREADS": 1,
 }
+#: Background work of local workers that takes the GIL from the case being computed, made rarer: the
+#: statistical profiler (every 10 ms) off, the event-loop tick (20 ms) and the monitors (0.1-0.5 s) at 1 s.
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "1s",
+}
 
 
 def cases(study: dict) -> list[dict[str, float]]:
@@ -105,7 +113,7 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
         else:
             import dask
 
-            with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **WORKER_CONFIG}):
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         try:
