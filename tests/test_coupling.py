@@ -114,15 +114,16 @@ def test_single_wheel_coupled_solve_is_eq_1(rail, support, contact_receptance):
 
 
 def test_window_of_influence_keeps_its_bound(rail, support, contact_receptance):
-    """Whole-train check: 40 wheels (10 container wagons, 196 m), bands wide enough to hold the whole
+    """Whole-train check: 120 wheels (30 container wagons, 589 m), bands wide enough to hold the whole
     train. Against the exact energies (every passive force, seed eqs. 20-22, evaluated from the dense
     response on the same grid, a separate path of the solver): tolerance 0 reproduces them (1e-9, round-
-    off), and with a loose tolerance (1e-2) the window leaves passive wheels out and every active wheel's
-    energy stays within the bound it reports ((1 +- eps)^2 on ||u||^2)."""
+    off; it leaves out only wheels whose share underflows), and with a loose tolerance (1e-2) the window
+    leaves passive wheels out and every active wheel's energy stays within the bound it reports
+    ((1 +- eps)^2 on ||u||^2)."""
     from noisepred.coupling import band_norms, influence_windows, windowed_energies
     from noisepred.schema import vehicle_wheels
 
-    wheels = np.array(vehicle_wheels(10, 19.64, 14.2, 1.8, 0.3))
+    wheels = np.array(vehicle_wheels(30, 19.64, 14.2, 1.8, 0.3))
     f = np.array([300.0, 1000.0, 2500.0, 4800.0])
     w = 2 * np.pi * f
     d, points = support.spacing, 6
@@ -138,7 +139,7 @@ def test_window_of_influence_keeps_its_bound(rail, support, contact_receptance):
     exact = np.einsum("fzi,z->fi", np.abs(u) ** 2, weights)
     norms = band_norms(bare.bands, starts, weights)
     (every,), none = windowed_energies(bare.bands, starts, shapes, weights[None], influence_windows(shapes, norms, 0.0))
-    assert np.all(none == 0)
+    assert np.all(none < 1e-12)  # only wheels whose share is below round-off are left out
     np.testing.assert_allclose(every, exact, rtol=1e-9)
     windows = influence_windows(shapes, norms, 1e-2)
     (loose,), eps = windowed_energies(bare.bands, starts, shapes, weights[None], windows)
