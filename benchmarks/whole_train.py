@@ -1,5 +1,5 @@
 """A whole train: 30 wagons (120 wheels on the rail, 589 m), every wheel active in turn, on the seed track.
-Prints time and peak memory, and the cost per wheel for 8, 15 and 30 wagons (linear growth expected: the
+Prints time and peak memory, and the cost per wheel for 8, 15, 30 and 60 wagons (linear growth expected: the
 window of influence keeps each active wheel's response local; its error bound is printed)."""
 
 import sys
@@ -9,7 +9,7 @@ from _common import peak_rss_mib, study, timed
 from noisepred.schema import vehicle_wheels
 from noisepred.study import run_case
 
-wagons = [8, 15, 30] if "--quick" not in sys.argv else [4, 8]
+wagons = [8, 15, 30, 60] if "--quick" not in sys.argv else [4, 8]
 
 
 rows = []
