@@ -202,14 +202,12 @@ def _geometric_scan(x: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def _sums_at(sums: np.ndarray, r: np.ndarray, half: int, lo: int, hi: int, decay: np.ndarray) -> np.ndarray:
-    """L_j or R_j, computed at bays lo - half .. hi - half relative to each force (sums (F, n, W)), at
-    relative bays r: (n_r,) for all forces alike, or (C, W) per force. Beyond the reactions kept (|r| >
-    half) the sums decay as q_j^n: decay[:, n] = q_j^n."""
-    idx = np.clip(r + half, lo, hi) - lo
-    scale = decay[:, np.maximum(r - half, 0) + np.maximum(-half - r, 0)]
-    if r.ndim == 1:
-        return sums[:, idx] * scale[:, :, None]
-    return sums.reshape(sums.shape[0], -1)[:, idx * sums.shape[2] + np.arange(sums.shape[2])] * scale
+    """The recursion sums L_j or R_j (sums (F, n, S), at bays lo - half .. hi - half) at relative bays r
+    ((n_r,) or (C, W)): (F, *r.shape, S). Beyond the bays computed the sums continue geometrically (no
+    reactions there): decay[:, n] = q_j^n."""
+    top, bottom = hi - half, lo - half
+    scale = decay[:, np.maximum(r - top, 0) + np.maximum(bottom - r, 0)]
+    return sums[:, np.clip(r, bottom, top) - bottom] * scale[..., None]
 
 
 def _periodic_response(
@@ -226,33 +224,47 @@ def _periodic_response(
     """The sums of :func:`periodic_track` for unit forces at W points, force w at ``xi_force[w]`` [m] into
     its own bay. Returns the receptance (F, C, W) at C points given relative to each force (point c lies
     ``rel[c, w]`` bays from force w's bay, ``xi[c]`` [m] into its bay) and, with ``reach`` = B, the bands
-    (F, W, 2 B + 1, P): every force's response at the ``points`` = P points l d / P of each bay -B .. B."""
-    from noisepred.beam import timoshenko_waves
+    (F, W, 2 B + 1, P): every force's response at the ``points`` = P points l d / P of each bay -B .. B.
+
+    Over the common denominators D_j = (1 - q_j e^{i theta})(1 - q_j e^{-i theta}), h_x = sum_j (alpha_j +
+    beta_j e^{-i theta}) / D_j with alpha_j = a_j (e^{-i k_j xi} - q_j e^{-i k_j (d - xi)}), beta_j = a_j
+    (e^{-i k_j (d - xi)} - q_j e^{-i k_j xi}), and e^{-i theta} is a shift by one bay. With more than five
+    forces every force's reactions are mixed from the same two lattice sequences Q_j = IFFT(-Z_s / (1 +
+    Z_s G) / D_j), shifted or not, and the point force from one unit source: the FFTs and the recursions
+    are done once for five sequences, whatever the number of forces, and mixed per force only where a
+    response is asked for. With fewer, each force's own sequence is cheaper."""
+    from noisepred.beam import _wave_sum, timoshenko_waves
 
     d = support.spacing
     nw, nc = xi_force.size, xi.size
     omega = np.atleast_1d(omega)
     out = np.zeros((omega.size, nc, nw), complex)
     band = None if reach is None else np.zeros((omega.size, nw, 2 * reach + 1, points), complex)
-    xi_band = np.arange(points) * d / points
-    # the force's own bay: the free rail directly
-    own_c, own_w = np.nonzero(rel == 0)
-    out[:, own_c, own_w] = timoshenko_receptance(rail, omega, xi[own_c] - xi_force[own_w])
-    if band is not None:
-        band[:, :, reach] = timoshenko_receptance(rail, omega, np.subtract.outer(xi_force, xi_band))
-    needed = [rel.min(), rel.max() + 1] if nc else []  # L_j is needed at rel, R_j at rel + 1
-    needed += [0, 1] + ([] if reach is None else [-reach, reach + 1])  # 0, 1: where the force enters
     if nw == 0 or (nc == 0 and reach is None):
         return out, band
     k, a = timoshenko_waves(rail, omega)
+    xi_band = np.arange(points) * d / points
+    # the force's own bay: the free rail directly
+    own_c, own_w = np.nonzero(rel == 0)
+    out[:, own_c, own_w] = _wave_sum(k, a, np.abs(xi[own_c] - xi_force[own_w]))
+    if band is not None:
+        band[:, :, reach] = _wave_sum(k, a, np.abs(np.subtract.outer(xi_force, xi_band)))
+    needed = [0, 1] + ([rel.min(), rel.max() + 1] if nc else [])  # L_j at rel, R_j at rel + 1; the force: 0, 1
+    needed += [] if reach is None else [-reach, reach + 1]
+    mixed = nw > 5
+    columns = 5 if mixed else nw
+    if mixed and nc:  # with fewer distinct bays than points, mix per force on those bays, then pick
+        rel_bays, rel_index = np.unique(rel, return_inverse=True)
+        by_bay = rel_bays.size < nc
     zs = support_impedance(support, omega)
     sizes = lattice_size(rail, support, omega, tol)
-    cells = nc + (0 if reach is None else (2 * reach + 1) * points)
-    bay = np.arange(-reach, reach + 1) if reach is not None else np.zeros(0, int)
+    bay = np.arange(-reach, reach + 2) if reach is not None else np.zeros(0, int)  # L at -B..B, R at -B+1..B+1
+    cols = np.arange(nw)
     groups = []
     for size in np.unique(sizes):  # frequencies sharing K, in groups of bounded memory
         same = np.nonzero(sizes == size)[0]
-        step = max(1, int(_PERIODIC_BYTES // (16 * (4 * (size + 1) + 4 * cells) * nw)))
+        per_f = 16 * (5 * (size + 2) * columns + (12 if mixed else 4) * nc * nw + 8 * bay.size * nw)
+        step = max(1, int(_PERIODIC_BYTES // per_f))
         groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
     for size, sel in groups:
         if sel[-1] - sel[0] + 1 == sel.size:  # contiguous frequencies: work on views
@@ -260,57 +272,71 @@ def _periodic_response(
         half = size // 2
         theta = 2 * np.pi * np.arange(size) / size
         kk, aa, z = k[sel], a[sel], zs[sel]
+        nf = kk.shape[0]
         q = np.exp(-1j * kk * d)  # (f, 2)
-        # A_j, B_j over their common denominator D_j = (1 - q_j e^{i theta})(1 - q_j e^{-i theta}):
-        # A_j = e^{-i theta} (1 - q_j e^{i theta}) / D_j, B_j = (1 - q_j e^{-i theta}) / D_j,
-        # so G = sum_j a_j (q_j A_j + B_j) = sum_j a_j (1 - q_j^2) / D_j
         inv = np.stack([1 / ((1 + q[:, j, None] ** 2) - q[:, j, None] * (2 * np.cos(theta))) for j in range(2)], -1)
-        lattice = inv @ (aa * (1 - q**2))[:, :, None]  # G(theta): (f, K, 1)
+        lattice = inv @ (aa * (1 - q**2))[:, :, None]  # G = sum_j a_j (1 - q_j^2) / D_j: (f, K, 1)
         to_left = np.exp(-1j * kk[:, :, None] * (d - xi_force))  # e^{-i k_j (d - xi_x)}: (f, 2, W)
         to_right = np.exp(-1j * kk[:, :, None] * xi_force)  # e^{-i k_j xi_x}
         qq = q[:, :, None]
-        h = inv @ (aa[:, :, None] * (to_right - qq * to_left)) + (np.exp(-1j * theta)[None, :, None] * inv) @ (
-            aa[:, :, None] * (to_left - qq * to_right)
-        )  # h_x(theta) e^{i n_x theta}: (f, K, W)
-        p_rel = sfft.ifft(h * (-z[:, None, None] / (1 + z[:, None, None] * lattice)), axis=1)  # P_{n_x + m}
-        x = np.zeros((kk.shape[0], size + 1, nw), complex)  # reactions at m = -half .. half (|m| < half kept)
-        x[:, half : 2 * half] = p_rel[:, :half]
-        x[:, 1:half] = p_rel[:, size - half + 1 :]
-        lo, hi = np.clip([min(needed), max(needed)], -half, half) + half  # the bays needed, as indices into x
-        powers = np.empty((kk.shape[0], max(lo, size - hi) + 1, 2), complex)  # q_j^n for the sums up to lo, from hi
+        mix = np.concatenate(
+            [aa[:, :, None] * (to_right - qq * to_left), aa[:, :, None] * (to_left - qq * to_right)], 1
+        )
+        spectra = inv if mixed else inv @ mix[:, :2] + (np.exp(-1j * theta)[None, :, None] * inv) @ mix[:, 2:]
+        seq = sfft.ifft(spectra * (-z[:, None, None] / (1 + z[:, None, None] * lattice)), axis=1)  # m mod K
+        # the reaction sequences at m = -half .. half + 1 (|m| < half kept); mixed: Q_0, Q_1, both shifted
+        # by one bay, and an empty column for the unit source
+        x = np.zeros((nf, size + 2, columns), complex)
+        x[:, half : 2 * half, : seq.shape[2]] = seq[:, :half]
+        x[:, 1:half, : seq.shape[2]] = seq[:, size - half + 1 :]
+        if mixed:
+            x[:, 1:, 2:4] = x[:, :-1, :2]
+        lo, hi = np.clip([min(needed), max(needed)], -half, half + 1) + half  # the bays needed, as indices
+        powers = np.empty((nf, max(lo, size + 1 - hi, 1) + 1, 2), complex)  # q_j^n for the sums up to lo, from hi
         powers[:, 0], powers[:, 1:] = 1, q[:, None]
         np.cumprod(powers, axis=1, out=powers)
-        beyond = max(max(needed) - half, -half - min(needed), 0)  # bays beyond the reactions kept
-        decay = q[:, None, :] ** np.arange(beyond + 1)[None, :, None]  # there the sums decay as q_j^n
-
+        decay = q[:, None, :] ** np.arange(max(-min(needed), max(needed)) + 2)[None, :, None]  # continuations
         out_g = out[sel]  # a copy if sel is not a slice, written back below
         band_g = None if band is None else band[sel]
         for j in range(2):
-            pj = powers[:, :, j]
+            pj, dec = powers[:, :, j], decay[:, :, j]
             seg_l, seg_r = x[:, lo : hi + 1].copy(), x[:, lo : hi + 1].copy()
-            seg_l[:, 0] = np.einsum("fm,fmw->fw", pj[:, lo::-1], x[:, : lo + 1])  # L_j at the first bay
-            seg_r[:, -1] = np.einsum("fm,fmw->fw", pj[:, : size + 1 - hi], x[:, hi:])  # R_j at the last
-            # the point force itself is a source too: to the bays beyond its own, through the same sums
-            seg_l[:, half + 1 - lo] += to_left[:, j]
-            seg_r[:, half - lo] += to_right[:, j]
-            left_sum = _geometric_scan(seg_l, q[:, j])  # L_j[m], m = lo .. hi
-            right_sum = np.ascontiguousarray(_geometric_scan(seg_r[:, ::-1], q[:, j])[:, ::-1])  # R_j[m]
+            seg_l[:, 0] = np.einsum("fm,fms->fs", pj[:, lo::-1], x[:, : lo + 1])  # L_j at the first bay
+            seg_r[:, -1] = np.einsum("fm,fms->fs", pj[:, : size + 2 - hi], x[:, hi:])  # R_j at the last
+            # the point force itself is a source too: into L_j at bay 1 and R_j at bay 0, through the same sums
+            if mixed:
+                seg_l[:, half + 1 - lo, 4] += 1
+                seg_r[:, half - lo, 4] += 1
+                mix_l = np.concatenate([mix, to_left[:, j, None]], 1)  # (f, 5, W)
+                mix_r = np.concatenate([mix, to_right[:, j, None]], 1)
+            else:
+                seg_l[:, half + 1 - lo] += to_left[:, j]
+                seg_r[:, half - lo] += to_right[:, j]
+            left = _geometric_scan(seg_l, q[:, j])  # L_j[m], m = lo - half .. hi - half
+            right = np.ascontiguousarray(_geometric_scan(seg_r[:, ::-1], q[:, j])[:, ::-1])  # R_j[m]
             if nc:
                 phase = np.exp(-1j * kk[:, j, None] * xi)  # e^{-i k_j xi_z}: (f, C)
                 near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase  # far: e^{-i k_j (d - xi_z)}
-                out_g += near[:, :, None] * _sums_at(left_sum, rel, half, lo, hi, decay[..., j])
-                out_g += far[:, :, None] * _sums_at(right_sum, rel + 1, half, lo, hi, decay[..., j])
+                if not mixed:  # each force's own sums, picked per point
+                    sums_l = _sums_at(left, rel, half, lo, hi, dec)[:, :, cols, cols]
+                    sums_r = _sums_at(right, rel + 1, half, lo, hi, dec)[:, :, cols, cols]
+                elif by_bay:  # mixed per force on the distinct bays, then picked per point
+                    sums_l = (_sums_at(left, rel_bays, half, lo, hi, dec) @ mix_l)[:, rel_index, cols]
+                    sums_r = (_sums_at(right, rel_bays + 1, half, lo, hi, dec) @ mix_r)[:, rel_index, cols]
+                else:  # mixed per point and force
+                    sums_l = np.einsum("fcws,fsw->fcw", _sums_at(left, rel, half, lo, hi, dec), mix_l)
+                    sums_r = np.einsum("fcws,fsw->fcw", _sums_at(right, rel + 1, half, lo, hi, dec), mix_r)
+                out_g += near[:, :, None] * sums_l
+                out_g += far[:, :, None] * sums_r
             if band is not None:
                 phase = np.exp(-1j * kk[:, j, None] * xi_band)  # (f, P)
                 near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase
-                band_g += (
-                    np.swapaxes(_sums_at(left_sum, bay, half, lo, hi, decay[..., j]), 1, 2)[..., None]
-                    * near[:, None, None, :]
-                )  # (f, W, 2B+1, P)
-                band_g += (
-                    np.swapaxes(_sums_at(right_sum, bay + 1, half, lo, hi, decay[..., j]), 1, 2)[..., None]
-                    * far[:, None, None, :]
-                )
+                sums_l = _sums_at(left, bay[:-1], half, lo, hi, dec)  # (f, 2B + 1, S)
+                sums_r = _sums_at(right, bay[1:], half, lo, hi, dec)
+                if mixed:
+                    sums_l, sums_r = sums_l @ mix_l, sums_r @ mix_r  # (f, 2B + 1, W)
+                band_g += np.swapaxes(sums_l, 1, 2)[..., None] * near[:, None, None, :]  # (f, W, 2B + 1, P)
+                band_g += np.swapaxes(sums_r, 1, 2)[..., None] * far[:, None, None, :]
         out[sel] = out_g
         if band is not None:
             band[sel] = band_g

@@ -113,19 +113,28 @@ def test_truncated_model_converges_to_periodic(rail, support):
     assert errors[-1] < 1e-3
 
 
-def test_periodic_fast_paths_agree_with_dense_solve(rail, support):
+@pytest.mark.parametrize(
+    ("forces", "points_z"),
+    [
+        ([0.3, 2.1, 0.0, 7.45], 161),  # few forces: each force's own lattice sums
+        ([0.3, 2.1, 0.0, 7.45, -3.3, 12.0, 1.23], 161),  # more: mixed from shared sums, per bay
+        ([0.3, 2.1, 0.0, 7.45, -3.3, 12.0, 1.23], 21),  # mixed, per point
+    ],
+)
+def test_periodic_fast_paths_agree_with_dense_solve(rail, support, forces, points_z):
     """The periodic solver's response points (near and far: up to 40 m, beyond the reactions the lattice
     keeps at low frequency, where its sums continue geometrically) and its radiation bands (6 points per
     bay, 30 bays either side) against the seed's dense solve of the truncated model with 200 supports
     beyond the region (converged to 0.001 dB, test above): within 1e-6 of the largest response per
-    force and frequency, and within 0.001 dB wherever the response is within 60 dB of that."""
+    force and frequency, and within 0.001 dB wherever the response is within 60 dB of that. Each way the
+    solver evaluates its sums is exercised (see the cases)."""
     f = np.arange(50.0, 5001.0, 110.0)
     w = 2 * np.pi * f
-    forces = np.array([0.3, 2.1, 0.0, 7.45])
+    forces = np.array(forces)
     d, reach, points = support.spacing, 30, 6
     bay = np.floor(forces / d + 1e-12)
     grid = (bay[:, None] - reach) * d + np.arange((2 * reach + 1) * points) * d / points  # (W, L)
-    z = np.concatenate([np.linspace(-40.0, 40.0, 161), forces + 0.013])
+    z = np.concatenate([np.linspace(-40.0, 40.0, points_z), forces + 0.013])
     sz = support_layout(-45.0, 45.0, d, 200)
     solve = discrete_track(rail, sz, support_impedance(support, w), w, forces, np.concatenate([z, grid.ravel()]))
     dense = solve.receptance[:, : z.size]
