@@ -118,8 +118,9 @@ def influence_windows(shapes, norms, tol: float):
     return lo, hi
 
 
-def windowed_energies(bands, starts, shapes, weights, windows):
-    """Integrals of |alpha^RT_w,i(z)|^2 over z for every active wheel, within its window of influence.
+def windowed_energies(bands, starts, shapes, weights, tol: float):
+    """Integrals of |alpha^RT_w,i(z)|^2 over z for every active wheel, within its window of influence
+    (:func:`influence_windows`, from the bare response norms under the first quadrature).
 
     u_i = sum_{j in window i} alpha^R(z, z_j) S_ji (eqs. 20-22). Each bare response is given on its band
     of a common grid (the radiation margin around wheel j; beyond it the response has decayed and is left
@@ -127,12 +128,13 @@ def windowed_energies(bands, starts, shapes, weights, windows):
     inequality) is returned with it, for the first quadrature.
 
     bands: bare alpha^R(z, z_j) (F, M, L) [m/N] at grid points starts[j] .. starts[j] + L - 1 (starts
-    increasing with j); shapes (F, M, M); weights: Q quadratures over the whole grid (Q, G) [m or -];
-    windows: (lo, hi) from :func:`influence_windows`. Returns (energy (Q, F, M), bound (F, M) [-]).
+    increasing with j); shapes (F, M, M); weights: Q quadratures over the whole grid (Q, G) [m or -].
+    Returns (energy (Q, F, M), bound (F, M) [-]).
     """
     nf, nm, nb = bands.shape
-    lo, hi = windows
-    share = np.abs(shapes) * band_norms(bands, starts, weights[0])[:, :, None]  # (F, M_j, M_i)
+    norms = band_norms(bands, starts, weights[0])
+    lo, hi = influence_windows(shapes, norms, tol)
+    share = np.abs(shapes) * norms[:, :, None]  # (F, M_j, M_i)
     j = np.arange(nm)[:, None]
     left_out = np.sum(share * ((j < lo[None, :]) | (j > hi[None, :])), axis=1)  # (F, M)
     energy = np.empty((weights.shape[0], nf, nm))

@@ -119,10 +119,10 @@ def decode(ds: xr.Dataset) -> xr.Dataset:
     for name, da in ds.data_vars.items():
         name = str(name)
         attrs = dict(da.attrs)
-        if name.endswith(("_real", "_imag")) and f"{name[:-5]}_{'imag' if name.endswith('_real') else 'real'}" in ds:
-            if name.endswith("_imag"):
+        base, _, part = name.rpartition("_")
+        if part in ("real", "imag") and f"{base}_real" in ds and f"{base}_imag" in ds:
+            if part == "imag":
                 continue
-            base = name[: -len("_real")]
             attrs.pop("complex_part", None)
             attrs["long_name"] = attrs["long_name"].removesuffix(" (real part)")
             data[base] = xr.Variable(da.dims, da.values + 1j * ds[f"{base}_imag"].values, attrs)

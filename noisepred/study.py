@@ -21,13 +21,7 @@ from noisepred import bands as bandmod
 from noisepred import radiation, roughness
 from noisepred.beam import Rail, timoshenko_waves
 from noisepred.contact import hertz_contact
-from noisepred.coupling import (
-    band_norms,
-    influence_windows,
-    passive_transfer_receptance,
-    passive_wheel_solution,
-    windowed_energies,
-)
+from noisepred.coupling import passive_transfer_receptance, passive_wheel_solution, windowed_energies
 from noisepred.decay import EN15461_BAYS, decay_rate, decay_rate_floor, read_limits
 from noisepred.errors import InputError
 from noisepred.presets import data_dir, resolve_data
@@ -403,16 +397,16 @@ def run_case(study, progress=None) -> xr.Dataset:
             u = passive_transfer_receptance(track.dense(bare.bands), shapes)
             gram_rail[sl] = np.swapaxes(u * w_rad[None, :, None], 1, 2) @ u.conj()
             if to_sleeper is None:  # sum over the sleepers of s_i s_j^*, s = ts u at a support
-                sleepers = np.swapaxes(u * track.sleeper_weight[None, :, None], 1, 2) @ u.conj()
-                gram_sleeper[sl] = sleepers * np.abs(ts[:, None, None]) ** 2
+                su = u[:, :: track.points] * ts[:, None, None]
+                at = track.sleeper_weight[:: track.points]
+                gram_sleeper[sl] = np.swapaxes(su * at[None, :, None], 1, 2) @ su.conj()
             else:
                 gram_sleeper[sl] = gram_rail[sl] * to_sleeper[:, None, None]
             rail_energy[sl] = np.diagonal(gram_rail[sl], axis1=1, axis2=2).real
             sleeper_energy[sl] = np.diagonal(gram_sleeper[sl], axis1=1, axis2=2).real
         else:  # incoherent: each active wheel's own energy, within its window of influence
-            windows = influence_windows(shapes, band_norms(bare.bands, track.starts, w_rad), window_tol)
             (rail_energy[sl], e_sl), window_bound[sl] = windowed_energies(
-                bare.bands, track.starts, shapes, quadratures, windows
+                bare.bands, track.starts, shapes, quadratures, window_tol
             )
             if to_sleeper is None:  # the rail displacement at the grid's supports, in the same windows
                 sleeper_energy[sl] = e_sl * np.abs(ts[:, None]) ** 2

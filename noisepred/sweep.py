@@ -137,6 +137,7 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
 
 
 def _same(a, b) -> bool:
+    """Two attribute values are equal (arrays and lists element by element)."""
     try:
         return bool(np.array_equal(a, b))
     except (TypeError, ValueError):

@@ -138,11 +138,11 @@ def test_window_of_influence_keeps_its_bound(rail, support, contact_receptance):
     u = bare.receptance @ shapes  # (F, z, active wheel)
     exact = np.einsum("fzi,z->fi", np.abs(u) ** 2, weights)
     norms = band_norms(bare.bands, starts, weights)
-    (every,), none = windowed_energies(bare.bands, starts, shapes, weights[None], influence_windows(shapes, norms, 0.0))
+    (every,), none = windowed_energies(bare.bands, starts, shapes, weights[None], 0.0)
     assert np.all(none < 1e-12)  # only wheels whose share is below round-off are left out
     np.testing.assert_allclose(every, exact, rtol=1e-9)
     windows = influence_windows(shapes, norms, 1e-2)
-    (loose,), eps = windowed_energies(bare.bands, starts, shapes, weights[None], windows)
+    (loose,), eps = windowed_energies(bare.bands, starts, shapes, weights[None], 1e-2)
     assert eps.max() > 0 and np.any(windows[1] - windows[0] < wheels.size - 1)  # something was left out
     ratio = np.sqrt(loose / exact)
     assert np.all(ratio <= 1 + eps + 1e-9) and np.all(ratio >= 1 - eps - 1e-9)
