@@ -32,6 +32,7 @@ from noisepred.superposition import (
     incoherent_sum,
     lag_kernel,
     minimum_coherence_bandwidth,
+    reaching_wheels,
     roughness_lags,
 )
 from noisepred.track import (
@@ -353,6 +354,7 @@ def run_case(study, progress=None) -> xr.Dataset:
     rad_dz = d / track.points
     timings["support layout"] = time.perf_counter() - t0
     lags = roughness_lags(m.wheel_z, m.speed)
+    widths = m.cell_upper - m.cell_lower
     coherent = study["roughness"]["superposition"] == "coherent_rail"
     acr = m.wheel_receptance + 1 / m.contact_stiffness  # alpha^W + alpha^C (seed eq. 17)
 
@@ -362,9 +364,11 @@ def run_case(study, progress=None) -> xr.Dataset:
     transfer = np.empty((nf, n_out, nw), complex)
     rail_energy = np.empty((nf, nw))  # int |u_i|^2 dz over the radiation grid, per active wheel [m^3/N^2]
     sleeper_energy = np.empty((nf, nw))  # sum over sleepers of |u_i|^2 [m^2/N^2]
-    # coherent rail roughness needs the cross terms: Gram matrices int u_i u_j^* (only then)
-    gram_rail = np.empty((nf, nw, nw), complex) if coherent else None
-    gram_sleeper = np.empty((nf, nw, nw), complex) if coherent else None
+    forces = np.empty((nf, nw), complex)  # contact force per roughness, all other wheels passive [N/m]
+    # rail roughness alone at the outputs, coherent and incoherent over the active wheels [m^2/Hz]
+    coh_rail, inc_rail = np.empty((nf, n_out)), np.empty((nf, n_out))
+    # coherent rail roughness: the spatially integrated cross terms (from Gram matrices), rail and sleepers
+    coh_power = np.zeros((2, nf))
     window_bound = np.zeros((nf, nw))  # relative error bound of the window of influence
     window_tol = study["output"]["window_tolerance"]
     energy_pf = np.empty((nf, nw))  # seed Fig. 15: int |v|^2 dz over the wagon per unit force
@@ -386,24 +390,31 @@ def run_case(study, progress=None) -> xr.Dataset:
         dec[sl] = np.abs(track.solve(w, [x0], positions, exact=True).receptance[:, :, 0]) ** 2
         pr, shapes = passive_wheel_solution(bare.force_receptance, acr[sl])
         point[sl] = pr
+        forces[sl] = fc = force_per_roughness(pr, acr[sl])
         bare_point[sl] = np.diagonal(bare.force_receptance, axis1=1, axis2=2)
         tr_out = passive_transfer_receptance(bare.receptance, shapes)
         transfer[sl] = tr_out
+        keep = reaching_wheels(tr_out * fc[:, None, :])  # the coherent sum over the wheels that reach
+        kernel = lag_kernel(w, lags[keep], widths[sl])
+        coh_rail[sl] = coherent_sum(tr_out[:, :, keep], fc[:, keep], s_rail[sl], kernel)
+        inc_rail[sl] = incoherent_sum(tr_out, fc, s_rail[sl])
         energy_pf[sl] = w[:, None] ** 2 * (np.abs(tr_out).transpose(0, 2, 1) ** 2 @ w_out)
         energy_pf_bare[sl] = w[:, None] ** 2 * (np.abs(bare.receptance).transpose(0, 2, 1) ** 2 @ w_out)
         ts = sleeper_transmissibility(m.support, w)
         to_sleeper = np.abs(ts) ** 2 / d if m.model == "continuous" else None  # sleeper layer per metre
         if coherent:  # full Gram matrices (no window): their diagonals are the energies
             u = passive_transfer_receptance(track.dense(bare.bands), shapes)
-            gram_rail[sl] = np.swapaxes(u * w_rad[None, :, None], 1, 2) @ u.conj()
+            gram_rail = np.swapaxes(u * w_rad[None, :, None], 1, 2) @ u.conj()
             if to_sleeper is None:  # sum over the sleepers of s_i s_j^*, s = ts u at a support
                 su = u[:, :: track.points] * ts[:, None, None]
                 at = track.sleeper_weight[:: track.points]
-                gram_sleeper[sl] = np.swapaxes(su * at[None, :, None], 1, 2) @ su.conj()
+                gram_sleeper = np.swapaxes(su * at[None, :, None], 1, 2) @ su.conj()
             else:
-                gram_sleeper[sl] = gram_rail[sl] * to_sleeper[:, None, None]
-            rail_energy[sl] = np.diagonal(gram_rail[sl], axis1=1, axis2=2).real
-            sleeper_energy[sl] = np.diagonal(gram_sleeper[sl], axis1=1, axis2=2).real
+                gram_sleeper = gram_rail * to_sleeper[:, None, None]
+            rail_energy[sl] = np.diagonal(gram_rail, axis1=1, axis2=2).real
+            sleeper_energy[sl] = np.diagonal(gram_sleeper, axis1=1, axis2=2).real
+            kernel = lag_kernel(w, lags, widths[sl])
+            coh_power[:, sl] = [coherent_power(g, fc, s_rail[sl], kernel) for g in (gram_rail, gram_sleeper)]
         else:  # incoherent: each active wheel's own energy, within its window of influence
             (rail_energy[sl], e_sl), window_bound[sl] = windowed_energies(
                 bare.bands, track.starts, shapes, quadratures, window_tol
@@ -417,7 +428,6 @@ def run_case(study, progress=None) -> xr.Dataset:
     timings["receptances"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    forces = force_per_roughness(point, acr)
     forces_bare = force_per_roughness(bare_point, acr)
     weights = bandmod.band_weights(m.cell_lower, m.cell_upper, m.band["lower"], m.band["upper"])
 
@@ -427,7 +437,6 @@ def run_case(study, progress=None) -> xr.Dataset:
 
     v2 = omega**2
     s_total = s_rail + s_wheel
-    kernel = lag_kernel(omega, lags, m.cell_upper - m.cell_lower)
     # incoherent: mean squares of the active wheels add (seed 2.3); coherent_rail keeps the rail
     # roughness's time lags (Appendix B) and adds the wheel roughness incoherently
     s_inc = s_wheel if coherent else s_total
@@ -436,15 +445,12 @@ def run_case(study, progress=None) -> xr.Dataset:
     rail_psd = v2 * np.sum(rail_energy * fsq, axis=1) * s_inc
     sleeper_psd = v2 * np.sum(sleeper_energy * fsq, axis=1) * s_inc
     if coherent:
-        out_psd += v2[:, None] * coherent_sum(transfer, forces, s_rail, kernel)
-        rail_psd += v2 * coherent_power(gram_rail, forces, s_rail, kernel)
-        sleeper_psd += v2 * coherent_power(gram_sleeper, forces, s_rail, kernel)
+        out_psd += v2[:, None] * coh_rail
+        rail_psd += v2 * coh_power[0]
+        sleeper_psd += v2 * coh_power[1]
     # Appendix B from the actual receptances: rail roughness alone, coherent over incoherent, per band
     with np.errstate(divide="ignore", invalid="ignore"):
-        dev_z = 10 * np.log10(
-            band_int(coherent_sum(transfer, forces, s_rail, kernel))
-            / band_int(incoherent_sum(transfer, forces, s_rail))
-        )
+        dev_z = 10 * np.log10(band_int(coh_rail) / band_int(inc_rail))
     dev_z = np.where(np.isfinite(dev_z), dev_z, 0.0)
     deviation = np.max(np.abs(dev_z[in_wagon] if in_wagon.any() else dev_z), axis=0)
 

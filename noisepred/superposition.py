@@ -61,6 +61,25 @@ def coherent_sum(transfer: np.ndarray, forces: np.ndarray, roughness_density, ke
     return np.einsum("frj,frj->fr", cross, amp.conj()).real * np.asarray(roughness_density)[:, None]
 
 
+def reaching_wheels(amplitude: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """The wheels a coherent sum at the outputs needs: amplitude A_i = alpha^RT_w,i(z) F_i / r (F, R, M).
+
+    Wheel i reaches the outputs by w_i = max over (f, z) of |A_i| / sqrt(I), I = sum_k |A_k|^2 (the
+    incoherent sum). The wheels of least reach are left out while their w_i add up to at most ``tol``;
+    then at every (f, z) the amplitudes left out add up to b <= tol sqrt(I), and since |K_ij| <= 1 and the
+    kept ones add up to a <= sqrt(M I) (Cauchy-Schwarz), the coherent sum over the kept wheels differs from
+    the full one by at most 2 a b + b^2 <= (2 sqrt(M) tol + tol^2) I. On a long train only the wheels
+    within the track's decay length of the outputs are kept, so the M^2 kernel becomes a fixed size.
+    Returns the mask of the kept wheels (M,)."""
+    a2 = np.abs(amplitude) ** 2
+    total = a2.sum(axis=2, keepdims=True)
+    reach = np.sqrt(np.max(np.divide(a2, total, out=np.zeros_like(a2), where=total > 0), axis=(0, 1)))
+    order = np.argsort(reach)
+    keep = np.ones(reach.size, bool)
+    keep[order[np.cumsum(reach[order]) <= tol]] = False
+    return keep
+
+
 def coherent_power(gram: np.ndarray, forces: np.ndarray, roughness_density, kernel) -> np.ndarray:
     """sum_ij F_i G_ij F_j^* K_ij S_r [per Hz] for a Gram matrix G_ij = integral (or sum) of u_i u_j^* over
     the rail or the sleepers [m^3/N^2 or m^2/N^2] (F, M, M): the spatially integrated response. With

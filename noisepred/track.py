@@ -253,23 +253,27 @@ def _periodic_response(
     needed += [] if reach is None else [-reach, reach + 1]
     mixed = nw > 5
     columns = 5 if mixed else nw
-    if mixed and nc:  # with fewer distinct bays than points, mix per force on those bays, then pick
-        rel_bays, rel_index = np.unique(rel, return_inverse=True)
-        by_bay = rel_bays.size < nc
     zs = support_impedance(support, omega)
     sizes = lattice_size(rail, support, omega, tol)
     bay = np.arange(-reach, reach + 2) if reach is not None else np.zeros(0, int)  # L at -B..B, R at -B+1..B+1
-    cols = np.arange(nw)
     groups = []
     for size in np.unique(sizes):  # frequencies sharing K, in groups of bounded memory
         same = np.nonzero(sizes == size)[0]
-        per_f = 16 * (5 * (size + 2) * columns + (12 if mixed else 4) * nc * nw + 8 * bay.size * nw)
+        pairs = np.count_nonzero(np.abs(rel) <= size // 2)
+        per_f = 16 * (5 * (size + 2) * columns + nc * nw + (12 if mixed else 4) * pairs + 8 * bay.size * nw)
         step = max(1, int(_PERIODIC_BYTES // per_f))
         groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
     for size, sel in groups:
         if sel[-1] - sel[0] + 1 == sel.size:  # contiguous frequencies: work on views
             sel = slice(sel[0], sel[-1] + 1)
         half = size // 2
+        # the point-force pairs within the lattice's reach; beyond it the reactions were dropped at the
+        # tolerance, so the response is left at zero there (it is below tol of the point response)
+        cp, wp = np.nonzero(np.abs(rel) <= half)
+        r_p, pair = rel[cp, wp], np.arange(cp.size)
+        if mixed and nc:  # with fewer distinct bays than pairs / forces, mix per force on those bays, then pick
+            bays_p, index_p = np.unique(r_p, return_inverse=True)
+            by_bay = bays_p.size * nw < r_p.size
         theta = 2 * np.pi * np.arange(size) / size
         kk, aa, z = k[sel], a[sel], zs[sel]
         nf = kk.shape[0]
@@ -317,17 +321,16 @@ def _periodic_response(
             if nc:
                 phase = np.exp(-1j * kk[:, j, None] * xi)  # e^{-i k_j xi_z}: (f, C)
                 near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase  # far: e^{-i k_j (d - xi_z)}
-                if not mixed:  # each force's own sums, picked per point
-                    sums_l = _sums_at(left, rel, half, lo, hi, dec)[:, :, cols, cols]
-                    sums_r = _sums_at(right, rel + 1, half, lo, hi, dec)[:, :, cols, cols]
-                elif by_bay:  # mixed per force on the distinct bays, then picked per point
-                    sums_l = (_sums_at(left, rel_bays, half, lo, hi, dec) @ mix_l)[:, rel_index, cols]
-                    sums_r = (_sums_at(right, rel_bays + 1, half, lo, hi, dec) @ mix_r)[:, rel_index, cols]
-                else:  # mixed per point and force
-                    sums_l = np.einsum("fcws,fsw->fcw", _sums_at(left, rel, half, lo, hi, dec), mix_l)
-                    sums_r = np.einsum("fcws,fsw->fcw", _sums_at(right, rel + 1, half, lo, hi, dec), mix_r)
-                out_g += near[:, :, None] * sums_l
-                out_g += far[:, :, None] * sums_r
+                if not mixed:  # each force's own sums, picked per pair
+                    sums_l = _sums_at(left, r_p, half, lo, hi, dec)[:, pair, wp]
+                    sums_r = _sums_at(right, r_p + 1, half, lo, hi, dec)[:, pair, wp]
+                elif by_bay:  # mixed per force on the distinct bays, then picked per pair
+                    sums_l = (_sums_at(left, bays_p, half, lo, hi, dec) @ mix_l)[:, index_p, wp]
+                    sums_r = (_sums_at(right, bays_p + 1, half, lo, hi, dec) @ mix_r)[:, index_p, wp]
+                else:  # mixed per pair
+                    sums_l = np.einsum("fps,fsp->fp", _sums_at(left, r_p, half, lo, hi, dec), mix_l[:, :, wp])
+                    sums_r = np.einsum("fps,fsp->fp", _sums_at(right, r_p + 1, half, lo, hi, dec), mix_r[:, :, wp])
+                out_g[:, cp, wp] += near[:, cp] * sums_l + far[:, cp] * sums_r
             if band is not None:
                 phase = np.exp(-1j * kk[:, j, None] * xi_band)  # (f, P)
                 near, far = aa[:, j, None] * phase, aa[:, j, None] * q[:, j, None] / phase
@@ -377,8 +380,11 @@ def periodic_track(
     where the force enters L_j as a source e^{-i k_j (d - xi)} at bay n_x + 1 and R_j as e^{-i k_j xi} at
     bay n_x; in the force's own bay the free-rail term alpha(z - x) is added directly. Everything is
     relative to the force's bay and the sums are needed only over the bays spanned, so the cost per force
-    and frequency is one FFT of K plus the response points. support: Support (eq. 18 impedance), omega
-    [rad/s] (F,), z_force [m] (W,), z_response [m] (R,).
+    and frequency is one FFT of K plus the response points. A response point more than K/2 bays from a
+    force gets zero from it: the reactions that far out were dropped at the lattice tolerance
+    (:func:`lattice_size`), so the response there is below tol of the point response, and the work grows
+    with the pairs of points within reach, not with every force times every point. support: Support (eq. 18
+    impedance), omega [rad/s] (F,), z_force [m] (W,), z_response [m] (R,).
 
     With ``reach`` = B, also the response around each force: at the P = ``points_per_bay`` points
     s_n + l d / P of every bay n within B bays of the force's bay, as BareTrack.bands (F, W, (2 B + 1) P),

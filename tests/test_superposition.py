@@ -164,3 +164,33 @@ def test_eq_b11_averaged_over_a_band_is_eq_b15():
         w = 2 * np.pi * (lo + (hi - lo) * (np.arange(20000) + 0.5) / 20000)
         numeric = gamma(a, phi, w, t0).mean()
         assert numeric == pytest.approx(gamma_band(a, phi, np.pi * (lo + hi), dw, t0), rel=1e-6)
+
+
+def test_coherent_sum_over_the_reaching_wheels_keeps_its_bound(rail, support, contact_receptance):
+    """Whole train (120 wheels, 589 m), outputs over the middle wagon: the coherent sum over the wheels
+    that reach the outputs (reaching_wheels) against the full M x M sum, with a tolerance loose enough
+    (1e-2) to leave wheels out. The difference stays within the bound (2 sqrt(M) tol + tol^2) I of the
+    docstring (Cauchy-Schwarz, |K| <= 1) at every frequency and output; at the default tolerance the
+    coherent / incoherent ratio (seed eq. B11, Gamma) changes by less than 0.001 dB."""
+    from noisepred.schema import vehicle_wheels
+    from noisepred.superposition import reaching_wheels
+
+    wheels = np.array(vehicle_wheels(30, 19.64, 14.2, 1.8, 0.3))
+    f = np.array([100.0, 300.0, 1000.0, 1050.0, 2500.0, 4800.0])
+    w, width = 2 * np.pi * f, np.full(f.size, 5.0)
+    centre = wheels[58:62].mean()
+    z = np.arange(centre - 9.8, centre + 9.8, 0.5)
+    bare = periodic_track(rail, support, w, wheels, z)
+    point, shapes = passive_wheel_solution(bare.force_receptance, contact_receptance(w))
+    tr = passive_transfer_receptance(bare.receptance, shapes)
+    forces = force_per_roughness(point, contact_receptance(w))
+    lags = roughness_lags(wheels, 33.3)
+    ones = np.ones(f.size)
+    full = coherent_sum(tr, forces, ones, lag_kernel(w, lags, width))
+    inc = incoherent_sum(tr, forces, ones)
+    for tol, out in ((1e-2, 40), (1e-6, 10)):
+        keep = reaching_wheels(tr * forces[:, None, :], tol)
+        part = coherent_sum(tr[:, :, keep], forces[:, keep], ones, lag_kernel(w, lags[keep], width))
+        assert np.all(~keep[:out]) and np.all(~keep[-out:])  # the wheels far from the outputs are left out
+        assert np.all(np.abs(part - full) <= (2 * np.sqrt(wheels.size) * tol + tol**2) * inc)
+    assert np.max(np.abs(10 * np.log10(part / full))) < 1e-3
