@@ -13,6 +13,9 @@ import hashlib
 import itertools
 import json
 import logging
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -25,10 +28,15 @@ from noisepred.study import build_model, preflight, run_case
 
 log = logging.getLogger("noisepred")
 
-#: Environment of local dask workers: one BLAS thread each (the workers are the parallelism), and glibc
-#: malloc limits as its adaptive defaults reach them. dask's nanny sets MALLOC_TRIM_THRESHOLD_ = 64 KiB,
-#: which also switches off malloc's adaptive mmap threshold: every large temporary array is then mapped
-#: afresh and page-faulted in (ten times the page faults; a case ran 1.5x slower in a worker).
+#: How local dask workers start: forked from this process where the platform allows it (0.1 s for two
+#: workers, with numpy, scipy, xarray and noisepred already imported; spawning them took 0.85 s). Forked
+#: workers keep this process's malloc settings and BLAS thread pool, so the pool is cut to one thread
+#: (the workers are the parallelism: two workers with two BLAS threads each ran a case 2.3x slower).
+START_METHOD = "fork" if sys.platform == "linux" else "spawn"
+#: Environment of spawned workers: one BLAS thread each, and glibc malloc limits as its adaptive defaults
+#: reach them. dask's nanny sets MALLOC_TRIM_THRESHOLD_ = 64 KiB, which also switches off malloc's
+#: adaptive mmap threshold: every large temporary array is then mapped afresh and page-faulted in (ten
+#: times the page faults; a case ran 1.5x slower in a worker).
 WORKER_ENV = {
     "MALLOC_TRIM_THRESHOLD_": 64 * 2**20,
     "MALLOC_MMAP_THRESHOLD_": 32 * 2**20,
@@ -44,6 +52,28 @@ WORKER_CONFIG = {
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "1s",
 }
+
+
+def _fresh_offload_pool() -> None:
+    """In a forked child: a new copy of dask's thread pool for (de)serialising large messages
+    (distributed.utils keeps one at module level). Once the parent has used it, its thread does not
+    survive the fork and the copied pool would queue a worker's first result over 10 MiB for ever (a
+    second sweep in one process hung so)."""
+    utils = sys.modules.get("distributed.utils")
+    if utils is not None and hasattr(utils, "_offload_executor"):
+        utils._offload_executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="Dask-Offload")
+
+
+if START_METHOD == "fork":
+    os.register_at_fork(after_in_child=_fresh_offload_pool)
+
+
+def _one_blas_thread() -> None:
+    """Run in each local worker: one BLAS thread (threadpoolctl sets the loaded BLAS libraries directly;
+    the environment variables of WORKER_ENV reach only a worker that loads them afresh)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1, user_api="blas")
 
 
 def cases(study: dict) -> list[dict[str, float]]:
@@ -95,16 +125,19 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
         preflight(s)
     case_dir = Path(out_dir) / "cases"
     paths = [case_dir / f"{case_digest(study, v)}.nc" for v in todo]
-    missing = [(v, p) for v, p in zip(todo, paths, strict=True) if not p.exists()]
+    missing = [(i, v, p) for i, (v, p) in enumerate(zip(todo, paths, strict=True)) if not p.exists()]
     log.info("sweep: %d cases, %d already done, %d to run", len(todo), len(todo) - len(missing), len(missing))
-    done = len(todo) - len(missing)
-    results = {}  # path -> Dataset of the cases computed now
+    stack = Stack(todo)
+    for i, path in enumerate(paths):
+        if path.exists():
+            stack.add(i, open_result(path))
     if progress:
-        progress(done / len(todo))
+        progress(stack.done / len(todo))
     if missing:
         case_dir.mkdir(parents=True, exist_ok=True)
     if missing and (workers or scheduler):
         try:
+            import threadpoolctl  # noqa: F401 (local workers set their BLAS threads with it)
             from dask.distributed import Client, LocalCluster, as_completed
         except ImportError:
             raise InputError("--workers / --scheduler need dask: pip install 'noisepred[dask]'") from None
@@ -113,27 +146,31 @@ def run_sweep(study: dict, out_dir: Path, workers: int = 0, scheduler: str | Non
         else:
             import dask
 
-            with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **WORKER_CONFIG}):
+            config = {
+                "distributed.nanny.pre-spawn-environ": WORKER_ENV,
+                "distributed.worker.multiprocessing-method": START_METHOD,
+                **WORKER_CONFIG,
+            }
+            with dask.config.set(config):
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
+            client.run(_one_blas_thread)
         try:
-            futures = {client.submit(_run_one, study, v, str(p), pure=False): p for v, p in missing}
+            futures = {client.submit(_run_one, study, v, str(p), pure=False): i for i, v, p in missing}
             for fut, ds in as_completed(futures, with_results=True):
-                results[futures[fut]] = ds
-                done += 1
+                stack.add(futures.pop(fut), ds)  # the worker's copy is released as soon as it is stacked
                 if progress:
-                    progress(done / len(todo))
+                    progress(stack.done / len(todo))
         finally:
             client.close()
             if not scheduler:
                 cluster.close()
     else:
-        for values, path in missing:
-            results[path] = _run_one(study, values, str(path))
-            done += 1
+        for i, values, path in missing:
+            stack.add(i, _run_one(study, values, str(path)))
             if progress:
-                progress(done / len(todo))
-    return combine(todo, [results[p] if p in results else open_result(p) for p in paths])
+                progress(stack.done / len(todo))
+    return stack.result()
 
 
 def _same(a, b) -> bool:
@@ -144,26 +181,42 @@ def _same(a, b) -> bool:
         return a == b
 
 
-def combine(todo: list[dict], results: list[xr.Dataset]) -> xr.Dataset:
-    """Stack the cases into one Dataset with the swept keys as dimensions (the cases are the row-major
-    product of the swept values, and no sweepable key changes a case's shape: schema.SWEEPABLE)."""
-    parts = [ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims]) for ds in results]
-    if not todo[0]:
-        return parts[0]
-    names = list(todo[0])
-    values = {n: list(dict.fromkeys(v[n] for v in todo)) for n in names}
-    shape = [len(values[n]) for n in names]
-    first = parts[0]
-    data = {
-        name: xr.Variable(
-            [*names, *var.dims], np.stack([p[name].values for p in parts]).reshape(*shape, *var.shape), var.attrs
-        )
-        for name, var in first.data_vars.items()
-    }
-    attrs = {k: v for k, v in first.attrs.items() if all(k in p.attrs and _same(p.attrs[k], v) for p in parts)}
-    out = xr.Dataset(data, coords={**first.coords, **values}, attrs=attrs)
-    for name in names:
-        section, key = name.split(".")
-        spec = SCHEMA[section][key]
-        out[name].attrs.update(units=spec.unit, long_name=f"swept {name}: {spec.doc}")
-    return out
+class Stack:
+    """The cases stacked into one Dataset with the swept keys as dimensions, each case copied in as it
+    arrives (the cases are the row-major product of the swept values, and no sweepable key changes a
+    case's shape: schema.SWEEPABLE). One copy of the results is held, not every case and then the stack,
+    and the copying is done while the other cases are still running."""
+
+    def __init__(self, todo: list[dict]):
+        self.names = list(todo[0])
+        self.values = {n: list(dict.fromkeys(v[n] for v in todo)) for n in self.names}
+        self.shape = tuple(len(self.values[n]) for n in self.names)
+        self.done = 0
+        self.data = self.meta = self.attrs = None
+
+    def add(self, index: int, ds: xr.Dataset) -> None:
+        """Case ``index`` (its place in the list of cases) has finished with result ``ds``."""
+        ds = ds.drop_vars([v for v in ds.variables if "support" in ds[v].dims])
+        self.done += 1
+        if not self.names:
+            self.meta = ds
+            return
+        if self.data is None:
+            self.meta = ds.drop_vars(list(ds.data_vars))  # the coordinates; variables' dims and attrs below
+            self.data = {n: (v.dims, v.attrs, np.empty(self.shape + v.shape, v.dtype)) for n, v in ds.data_vars.items()}
+            self.attrs = dict(ds.attrs)
+        at = np.unravel_index(index, self.shape)
+        for name, (_, _, values) in self.data.items():
+            values[at] = ds[name].values
+        self.attrs = {k: v for k, v in self.attrs.items() if k in ds.attrs and _same(ds.attrs[k], v)}
+
+    def result(self) -> xr.Dataset:
+        if not self.names:
+            return self.meta
+        data = {n: xr.Variable([*self.names, *dims], v, attrs) for n, (dims, attrs, v) in self.data.items()}
+        out = xr.Dataset(data, coords={**self.meta.coords, **self.values}, attrs=self.attrs)
+        for name in self.names:
+            section, key = name.split(".")
+            spec = SCHEMA[section][key]
+            out[name].attrs.update(units=spec.unit, long_name=f"swept {name}: {spec.doc}")
+        return out
