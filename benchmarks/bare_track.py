@@ -3,7 +3,10 @@
 Baseline (written here, as the seed's section 5.1 describes it): the truncated model with one dense
 N x N solve per frequency, N the support count that meets 0.01 dB when doubled. Compared: noisepred's
 batched truncated solve with the same N, and the exact periodic solver (no truncation). The periodic
-and baseline results must agree within 0.01 dB.
+and baseline results must agree within 0.01 dB. Accuracy is also measured against the infinite track
+itself (the periodic solver at tol 1e-13): the truncated baseline carries its truncation error, and the
+periodic solver is timed at the loosest lattice tolerance of the ladder 1e-10 .. 1e-5 that is at least as
+accurate as the baseline ("equal accuracy"), and at its default 1e-10.
 """
 
 import numpy as np
@@ -61,23 +64,34 @@ def periodic(tol=1e-10):
 
 
 t_naive, ref = timed(naive, repeat=1)
+exact = periodic(1e-13)  # the infinite track, lattice aliasing at round-off
 relevant = np.abs(ref) > 1e-3 * np.abs(ref[:, :1])
 print(f"(compared at {relevant.mean():.0%} of the frequency-position pairs: those within 60 dB of the point)")
-t_batched, got_b = timed(batched, repeat=2)
-t_periodic, got_p = timed(periodic, repeat=3)
-t_loose, got_l = timed(periodic, 1e-5, repeat=3)  # lattice aliasing 1e-5: still 100x inside 0.01 dB
 
 
 # compare where the response matters: within 60 dB of the point receptance (beyond that, at 300 Hz and
 # 12 m the track has decayed by some 240 dB and every method returns round-off)
-def db(a):
-    return np.max(np.abs(20 * np.log10(np.abs(a[relevant] / ref[relevant]))))
+def db(a, b):
+    return np.max(np.abs(20 * np.log10(np.abs(a[relevant] / b[relevant]))))
 
 
-print(f"{'method':28s} {'time [s]':>9s} {'speed-up':>9s} {'max diff [dB]':>14s}")
-print(f"{'naive dense per frequency':28s} {t_naive:9.3f} {1.0:9.1f} {0.0:14.5f}")
-print(f"{'batched truncated':28s} {t_batched:9.3f} {t_naive / t_batched:9.1f} {db(got_b):14.2e}")
-print(f"{'exact periodic, tol 1e-10':28s} {t_periodic:9.3f} {t_naive / t_periodic:9.1f} {db(got_p):14.5f}")
-print(f"{'exact periodic, tol 1e-5':28s} {t_loose:9.3f} {t_naive / t_loose:9.1f} {db(got_l):14.5f}")
+naive_error = db(ref, exact)
+t_batched, got_b = timed(batched, repeat=2)
+rows = [("naive dense per frequency", t_naive, ref), ("batched truncated", t_batched, got_b)]
+for tol in (1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5):
+    t, got = timed(periodic, tol, repeat=3)
+    if tol == 1e-10:
+        rows.append((f"exact periodic, tol {tol:.0e}", t, got))
+    if db(got, exact) > naive_error:
+        break
+    equal = (f"exact periodic, tol {tol:.0e}", t, got)
+rows.append(equal)
+print(f"{'method':28s} {'time [s]':>9s} {'speed-up':>9s} {'vs naive [dB]':>14s} {'vs infinite [dB]':>17s}")
+for name, t, got in rows:
+    print(f"{name:28s} {t:9.3f} {t_naive / t:9.1f} {db(got, ref):14.2e} {db(got, exact):17.2e}")
+print(
+    f"equal accuracy: {equal[0]} is within {db(equal[2], exact):.1e} dB of the infinite track, the naive within "
+    f"{naive_error:.1e} dB; speed-up {t_naive / equal[1]:.0f}x (at tol 1e-10: {t_naive / rows[2][1]:.0f}x)"
+)
 print(f"peak memory {peak_rss_mib():.0f} MiB")
-assert db(got_p) < 0.01 and db(got_l) < 0.01, "periodic and naive disagree by more than 0.01 dB"
+assert all(db(got, ref) < 0.01 for _, _, got in rows), "periodic and naive disagree by more than 0.01 dB"
