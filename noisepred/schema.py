@@ -241,7 +241,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "spacing": _num("Spacing of the output positions", "m", 0.05, 0.001, 10.0),
         "radiation_margin_db": _num(
             "The rail and sleeper radiation integrals take each wheel's response this many dB of decay "
-            "(of the slowest wave) beyond it",
+            "(of the slowest wave, at each frequency) beyond it",
             "dB",
             30.0,
             5.0,

@@ -183,23 +183,28 @@ def build_model(study) -> Model:
     )
 
 
-def _decay_margin(m: Model, db: float) -> float:
-    """Distance [m] beyond the outer wheels over which the slowest wave of the bare track decays by
-    ``db`` (bounded to 5-500 m): the extent of the radiation integrals."""
+def _decay_rates(m: Model) -> np.ndarray:
+    """Decay rate [dB/m] of the slowest wave of the bare track at every frequency (the Bloch wave of the
+    periodic track, or the least damped wave on a continuous foundation)."""
     omega = 2 * np.pi * m.frequency
     if m.model == "continuous":
         k, _ = timoshenko_waves(m.rail, omega, continuous_foundation(m.support, omega))
-        rate = 8.686 * np.abs(k.imag).min(axis=1)
-    else:
-        rate = bloch_decay(m.rail, m.support, omega)
-    return float(np.clip(db / max(rate.min(), 1e-6), 5.0, 500.0))
+        return 8.686 * np.abs(k.imag).min(axis=1)
+    return bloch_decay(m.rail, m.support, omega)
+
+
+def _decay_margin(rate: np.ndarray, db: float, most: float = 500.0) -> float:
+    """Distance [m] over which waves decaying at ``rate`` [dB/m] (the slowest of them) fall by ``db``,
+    bounded to 5 m .. ``most``: the extent of the radiation integrals beyond each wheel."""
+    return float(np.clip(db / max(np.min(rate), 1e-6), 5.0, most))
 
 
 class Track:
     """The bare track of a study: receptances between any points per frequency chunk, and the radiation
     grid, P points per support bay aligned with the supports, over ``margin`` [m] beyond the outer wheels.
     Each wheel's bare response is kept on its band of that grid, the bays within ``reach`` of its own
-    (the margin), so the radiation work grows with the number of wheels, not with wheels x train length."""
+    (the margin, or at a frequency with faster decay a shorter reach: :meth:`bands`), so the radiation
+    work grows with the number of wheels, not with wheels x train length."""
 
     def __init__(self, study, m: Model, margin: float):
         self.m, self.first = m, study["support"]["first_support"]
@@ -214,7 +219,6 @@ class Track:
         bays = wheel_bay[-1] + self.reach + 1 - n0
         self.rad_z = self.first + d * (n0 + np.arange(bays * self.points) / self.points)
         self.starts = (wheel_bay - self.reach - n0) * self.points  # each wheel's band on the grid
-        self.band = (2 * self.reach + 1) * self.points
         # the sum over the sleepers as a quadrature on the grid: 1 at every support (every P-th point)
         self.sleeper_weight = np.zeros(self.rad_z.size)
         if m.model == "continuous":
@@ -253,10 +257,11 @@ class Track:
         self.sleeper_weight[:: self.points] = np.isin(index, np.round((self.support_z - self.first) / d))
         self.sleeper_z = self.rad_z[self.sleeper_weight > 0]
 
-    def solve(self, omega: np.ndarray, z_force, z_response, bands: bool = False, exact: bool = False):
+    def solve(self, omega: np.ndarray, z_force, z_response, bands: bool = False, exact: bool = False, reach=None):
         """BareTrack for forces at z_force and responses at z_response; with ``bands``, also each force's
-        response on its band of the radiation grid (z_force must then be the study's wheels). ``exact``: the
-        infinite periodic track even for a truncated study."""
+        response on its band of the radiation grid (z_force must then be the study's wheels), over
+        ``reach`` bays each side (default: the whole margin). ``exact``: the infinite periodic track even
+        for a truncated study."""
         m = self.m
         if m.model == "discrete" and (m.solver != "truncated" or exact):
             return periodic_track(
@@ -266,7 +271,7 @@ class Track:
                 z_force,
                 z_response,
                 self.first,
-                reach=self.reach if bands else None,
+                reach=(self.reach if reach is None else reach) if bands else None,
                 points_per_bay=self.points,
             )
         z_r = np.concatenate([z_response, self.rad_z]) if bands else np.asarray(z_response, float)
@@ -279,14 +284,22 @@ class Track:
         n = len(z_response)
         if not bands:
             return BareTrack(rec, frc)
-        rows = self.starts[:, None] + np.arange(self.band)
+        starts, length = self.bands(reach)
+        rows = starts[:, None] + np.arange(length)
         return BareTrack(rec[:, :n], frc, rec[:, n:][:, rows, np.arange(len(z_force))[:, None]])
 
+    def bands(self, reach: int | None = None) -> tuple[np.ndarray, int]:
+        """Each wheel's band for a reach of ``reach`` bays (at most the grid's, the default): its first
+        grid point per wheel, and its length."""
+        reach = self.reach if reach is None else reach
+        return self.starts + (self.reach - reach) * self.points, (2 * reach + 1) * self.points
+
     def dense(self, bands: np.ndarray) -> np.ndarray:
-        """The wheels' bands placed on the whole radiation grid (zero beyond each band): (F, G, W)."""
+        """The wheels' bands (F, W, L) placed on the whole radiation grid (zero beyond each band): (F, G, W)."""
         out = np.zeros((bands.shape[0], self.rad_z.size, bands.shape[1]), complex)
-        for j, start in enumerate(self.starts):
-            out[:, start : start + self.band, j] = bands[:, j]
+        starts, length = self.bands((bands.shape[2] // self.points - 1) // 2)
+        for j, start in enumerate(starts):
+            out[:, start : start + length, j] = bands[:, j]
         return out
 
 
@@ -347,7 +360,8 @@ def run_case(study, progress=None) -> xr.Dataset:
     omega = 2 * np.pi * m.frequency
     nf, nw = m.frequency.size, m.wheel_z.size
     s_rail, s_wheel, rough_info = _roughness_density(study, m)
-    margin = _decay_margin(m, study["output"]["radiation_margin_db"])
+    rate, margin_db = _decay_rates(m), study["output"]["radiation_margin_db"]
+    margin = _decay_margin(rate, margin_db)
     d = m.support.spacing
     t0 = time.perf_counter()
     track = Track(study, m, margin)
@@ -381,12 +395,14 @@ def run_case(study, progress=None) -> xr.Dataset:
     x0 = study["support"]["first_support"] + d / 2
     positions = x0 + EN15461_BAYS * d
     dec = np.empty((nf, positions.size))
-    chunk = int(np.clip(CHUNK_BYTES // (16 * (m.output_z.size + track.band) * nw), 1, CHUNK))
+    chunk = int(np.clip(CHUNK_BYTES // (16 * (m.output_z.size + track.bands()[1]) * nw), 1, CHUNK))
     t0 = time.perf_counter()
     for lo in range(0, nf, chunk):
         sl = slice(lo, min(lo + chunk, nf))
         w = omega[sl]
-        bare = track.solve(w, m.wheel_z, m.output_z, bands=True)
+        # the radiation integrals reach as far as this chunk's slowest wave takes to decay by margin_db
+        reach = int(np.ceil(_decay_margin(rate[sl], margin_db, margin) / d - 1e-9))
+        bare = track.solve(w, m.wheel_z, m.output_z, bands=True, reach=reach)
         dec[sl] = np.abs(track.solve(w, [x0], positions, exact=True).receptance[:, :, 0]) ** 2
         pr, shapes = passive_wheel_solution(bare.force_receptance, acr[sl])
         point[sl] = pr
@@ -417,7 +433,7 @@ def run_case(study, progress=None) -> xr.Dataset:
             coh_power[:, sl] = [coherent_power(g, fc, s_rail[sl], kernel) for g in (gram_rail, gram_sleeper)]
         else:  # incoherent: each active wheel's own energy, within its window of influence
             (rail_energy[sl], e_sl), window_bound[sl] = windowed_energies(
-                bare.bands, track.starts, shapes, quadratures, window_tol
+                bare.bands, track.bands(reach)[0], shapes, quadratures, window_tol
             )
             if to_sleeper is None:  # the rail displacement at the grid's supports, in the same windows
                 sleeper_energy[sl] = e_sl * np.abs(ts[:, None]) ** 2
@@ -594,7 +610,8 @@ def _log_case(study, m, track, margin, rad_dz, timings, ds, need_bw):
     elif m.model == "discrete":
         log.info("periodic track: exact infinite supports (no truncation)")
     log.info(
-        "radiation integrals over %.1f m either side of each wheel (%.0f dB of decay), spacing %.3f m",
+        "radiation integrals up to %.1f m either side of each wheel (at each frequency as far as the slowest wave "
+        "takes to decay by %.0f dB), spacing %.3f m",
         margin,
         study["output"]["radiation_margin_db"],
         rad_dz,

@@ -20,17 +20,18 @@ def mini(**sections):
 
 
 def test_radiation_integral_converges_in_length_and_step(monkeypatch):
-    """The rail and sleeper powers integrate |v|^2 over the rail to where the slowest wave has decayed by
-    radiation_margin_db: going from 30 to 50 dB, or halving the step, changes no band by more than
-    0.05 dB (the truncated tail holds 1e-3 of the energy; the trapezoid rule converges as step^2)."""
+    """The rail and sleeper powers integrate |v|^2 over the rail to where the slowest wave at each
+    frequency has decayed by radiation_margin_db. Going from 30 to 50 dB changes no band by more than
+    10 lg(1 + 1e-3) = 0.0043 dB (a wave 30 dB down in amplitude has 1e-3 of its energy beyond that
+    point); halving the step changes none by more than 0.05 dB (the trapezoid rule converges as step^2)."""
     base = run_case(mini(output={"radiation_margin_db": 30.0}))
     longer = run_case(mini(output={"radiation_margin_db": 50.0}))
     monkeypatch.setattr(study_mod, "RADIATION_POINTS_PER_BAY", 2 * study_mod.RADIATION_POINTS_PER_BAY)
     monkeypatch.setattr(study_mod, "RADIATION_STEP", study_mod.RADIATION_STEP / 2)
     finer = run_case(mini(output={"radiation_margin_db": 30.0}))
-    for other in (longer, finer):
+    for other, tol in ((longer, 10 * np.log10(1 + 1e-3)), (finer, 0.05)):
         for name in ("rail_sound_power_level", "sleeper_sound_power_level"):
-            assert np.max(np.abs(other[name].values - base[name].values)) < 0.05
+            assert np.max(np.abs(other[name].values - base[name].values)) < tol
 
 
 def test_truncated_runner_agrees_with_periodic():
