@@ -101,20 +101,20 @@ def influence_windows(shapes, norms, tol: float):
     from :func:`passive_wheel_solution`, norms (F, M) from :func:`band_norms`. Returns (lo, hi) (M,) each.
     """
     share = np.abs(shapes) * norms[:, :, None]  # c_j for active i: (F, M_j, M_i)
-    rel = (share / np.diagonal(share, axis1=1, axis2=2)[:, None, :]).max(axis=0).T.tolist()  # [i][j]
-    nm = len(rel)
+    rel = (share / np.diagonal(share, axis1=1, axis2=2)[:, None, :]).max(axis=0).T  # [i, j]
+    nm = rel.shape[0]
     lo, hi = np.arange(nm), np.arange(nm)
-    for i, r in enumerate(rel):
-        a = b = i
-        outside = sum(r) - r[i]
-        while outside > tol and (a > 0 or b < nm - 1):
-            left = r[a - 1] if a > 0 else -1.0
-            right = r[b + 1] if b < nm - 1 else -1.0
-            if left >= right:
-                a, outside = a - 1, outside - left
-            else:
-                b, outside = b + 1, outside - right
-        lo[i], hi[i] = a, b
+    outside = rel.sum(axis=1) - np.diagonal(rel)
+    grow = (outside > tol) & (nm > 1)
+    while grow.any():  # one step for every window still growing, towards its larger neighbour
+        i = np.nonzero(grow)[0]
+        left = np.where(lo[i] > 0, rel[i, np.maximum(lo[i] - 1, 0)], -1.0)
+        right = np.where(hi[i] < nm - 1, rel[i, np.minimum(hi[i] + 1, nm - 1)], -1.0)
+        to_left = left >= right
+        lo[i] -= to_left
+        hi[i] += ~to_left
+        outside[i] -= np.where(to_left, left, right)
+        grow[i] = (outside[i] > tol) & ((lo[i] > 0) | (hi[i] < nm - 1))
     return lo, hi
 
 
