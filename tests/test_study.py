@@ -80,3 +80,26 @@ def test_coherent_rail_option_close_to_incoherent():
     coh = run_case(mini(roughness={"superposition": "coherent_rail"}))
     assert np.max(np.abs(coh["sound_power_level"].values - inc["sound_power_level"].values)) < 1.0
     assert np.all(inc["coherence_bandwidth_ok"].values)
+
+
+def test_wheel_bands_are_the_response_on_the_grid():
+    """Each wheel's band (its bare response over a reach shorter than the grid's, as the runner uses at
+    frequencies of faster decay) is the bare response at those grid points, computed here directly at
+    every grid point as plain response points, for the periodic and the truncated solver (1e-9 of the
+    largest: round-off of the two evaluations); placed on the whole grid it is zero outside the band."""
+    for solver in ("periodic", "truncated"):
+        s = mini(support={"solver": solver})
+        m = study_mod.build_model(s)
+        track = study_mod.Track(s, m, 12.0)
+        w = 2 * np.pi * np.array([250.0, 800.0, 1900.0])
+        reach = track.reach // 2
+        bare = track.solve(w, m.wheel_z, m.output_z, bands=True, reach=reach)
+        on_grid = track.dense(bare.bands)
+        direct = track.solve(w, m.wheel_z, track.rad_z).receptance
+        starts, length = track.bands(reach)
+        inside = np.zeros(on_grid.shape[1:], bool)
+        for j, start in enumerate(starts):
+            inside[start : start + length, j] = True
+        scale = np.abs(direct).max()
+        np.testing.assert_allclose(on_grid[:, inside], direct[:, inside], rtol=0, atol=1e-9 * scale)
+        assert np.all(on_grid[:, ~inside] == 0) and inside.sum() < inside.size
