@@ -263,17 +263,20 @@ def _periodic_response(
         per_f = 16 * (5 * (size + 2) * columns + nc * nw + (12 if mixed else 4) * pairs + 8 * bay.size * nw)
         step = max(1, int(_PERIODIC_BYTES // per_f))
         groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
+    pairs_for = None
     for size, sel in groups:
         if sel[-1] - sel[0] + 1 == sel.size:  # contiguous frequencies: work on views
             sel = slice(sel[0], sel[-1] + 1)
-        half = size // 2
-        # the point-force pairs within the lattice's reach; beyond it the reactions were dropped at the
-        # tolerance, so the response is left at zero there (it is below tol of the point response)
-        cp, wp = np.nonzero(np.abs(rel) <= half)
-        r_p, pair = rel[cp, wp], np.arange(cp.size)
-        if mixed and nc:  # with fewer distinct bays than pairs / forces, mix per force on those bays, then pick
-            bays_p, index_p = np.unique(r_p, return_inverse=True)
-            by_bay = bays_p.size * nw < r_p.size
+        if size != pairs_for:  # the groups of one size come one after another: their pairs once
+            pairs_for = size
+            half = size // 2
+            # the point-force pairs within the lattice's reach; beyond it the reactions were dropped at the
+            # tolerance, so the response is left at zero there (it is below tol of the point response)
+            cp, wp = np.nonzero(np.abs(rel) <= half)
+            r_p, pair = rel[cp, wp], np.arange(cp.size)
+            if mixed and nc:  # with fewer distinct bays than pairs / forces, mix per force on those bays
+                bays_p, index_p = np.unique(r_p, return_inverse=True)
+                by_bay = bays_p.size * nw < r_p.size
         theta = 2 * np.pi * np.arange(size) / size
         kk, aa, z = k[sel], a[sel], zs[sel]
         nf = kk.shape[0]
