@@ -411,8 +411,10 @@ def run_case(study, progress=None) -> xr.Dataset:
         tr_out = passive_transfer_receptance(bare.receptance, shapes)
         transfer[sl] = tr_out
         keep = reaching_wheels(tr_out * fc[:, None, :])  # the coherent sum over the wheels that reach
-        kernel = lag_kernel(w, lags[keep], widths[sl])
-        coh_rail[sl] = coherent_sum(tr_out[:, :, keep], fc[:, keep], s_rail[sl], kernel)
+        # coherent_rail's power needs every pair of wheels; the sum at the outputs only the kept ones
+        kernel = lag_kernel(w, lags if coherent else lags[keep], widths[sl])
+        kept = kernel[:, keep][:, :, keep] if coherent else kernel
+        coh_rail[sl] = coherent_sum(tr_out[:, :, keep], fc[:, keep], s_rail[sl], kept)
         inc_rail[sl] = incoherent_sum(tr_out, fc, s_rail[sl])
         energy_pf[sl] = w[:, None] ** 2 * (np.abs(tr_out).transpose(0, 2, 1) ** 2 @ w_out)
         energy_pf_bare[sl] = w[:, None] ** 2 * (np.abs(bare.receptance).transpose(0, 2, 1) ** 2 @ w_out)
@@ -429,7 +431,6 @@ def run_case(study, progress=None) -> xr.Dataset:
                 gram_sleeper = gram_rail * to_sleeper[:, None, None]
             rail_energy[sl] = np.diagonal(gram_rail, axis1=1, axis2=2).real
             sleeper_energy[sl] = np.diagonal(gram_sleeper, axis1=1, axis2=2).real
-            kernel = lag_kernel(w, lags, widths[sl])
             coh_power[:, sl] = [coherent_power(g, fc, s_rail[sl], kernel) for g in (gram_rail, gram_sleeper)]
         else:  # incoherent: each active wheel's own energy, within its window of influence
             (rail_energy[sl], e_sl), window_bound[sl] = windowed_energies(

@@ -257,9 +257,10 @@ def _periodic_response(
     sizes = lattice_size(rail, support, omega, tol)
     bay = np.arange(-reach, reach + 2) if reach is not None else np.zeros(0, int)  # L at -B..B, R at -B+1..B+1
     groups = []
+    apart = np.abs(rel)  # bays between each point and each force
     for size in np.unique(sizes):  # frequencies sharing K, in groups of bounded memory
         same = np.nonzero(sizes == size)[0]
-        pairs = np.count_nonzero(np.abs(rel) <= size // 2)
+        pairs = np.count_nonzero(apart <= size // 2)
         per_f = 16 * (5 * (size + 2) * columns + nc * nw + (12 if mixed else 4) * pairs + 8 * bay.size * nw)
         step = max(1, int(_PERIODIC_BYTES // per_f))
         groups += [(size, same[i : i + step]) for i in range(0, same.size, step)]
@@ -272,7 +273,7 @@ def _periodic_response(
             half = size // 2
             # the point-force pairs within the lattice's reach; beyond it the reactions were dropped at the
             # tolerance, so the response is left at zero there (it is below tol of the point response)
-            cp, wp = np.nonzero(np.abs(rel) <= half)
+            cp, wp = np.nonzero(apart <= half)
             r_p, pair = rel[cp, wp], np.arange(cp.size)
             if mixed and nc:  # with fewer distinct bays than pairs / forces, mix per force on those bays
                 bays_p, index_p = np.unique(r_p, return_inverse=True)
